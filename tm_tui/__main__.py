@@ -1,0 +1,3 @@
+from tm_tui.cli import main
+
+raise SystemExit(main())

@@ -1,0 +1,44 @@
+"""Benchmarks for ``tm-tui bench``. Each module here has ``run(quick: bool) -> list[Figure]``.
+
+Figures are printed, never asserted by tests: wall-clock times vary with the machine.
+"""
+
+from __future__ import annotations
+
+import statistics
+import time
+from collections.abc import Callable
+from dataclasses import dataclass
+
+
+@dataclass(frozen=True)
+class Figure:
+    name: str
+    value: float
+    unit: str
+    target: float | None = None
+    higher_is_better: bool = False
+
+    @property
+    def meets_target(self) -> bool | None:
+        if self.target is None:
+            return None
+        return self.value >= self.target if self.higher_is_better else self.value <= self.target
+
+    @property
+    def target_text(self) -> str:
+        if self.target is None:
+            return ""
+        return f"{'>=' if self.higher_is_better else '<='} {self.target:,g} {self.unit}"
+
+
+def median_time(fn: Callable[[], object], *, number: int, repeat: int = 7) -> float:
+    """Median over ``repeat`` runs of the mean time (s) of ``number`` calls of fn."""
+    fn()  # warm up caches and lazy imports
+    runs = []
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        for _ in range(number):
+            fn()
+        runs.append((time.perf_counter() - t0) / number)
+    return statistics.median(runs)

@@ -1,0 +1,1 @@
+"""Headless subcommands of ``tm-tui`` (one module each)."""

@@ -1,0 +1,242 @@
+"""The arm profile: everything about one physical arm, loaded from TOML.
+
+Nothing in tm-tui hard-codes the TeachMover's numbers; they come from an ``ArmProfile``, by
+default the built-in ``teachmover.toml`` that ships inside the package.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field, fields
+from functools import cache
+from importlib import resources
+from pathlib import Path
+from typing import Any
+
+from tm_tui.core.errors import ProfileError
+from tm_tui.core.tomlio import check_format, key_line, parse_toml, read_toml, require
+
+PROFILE_FORMAT = "tm-tui-arm-profile"
+PROFILE_VERSION = 1
+JOINT_NAMES = ("trunk", "shoulder", "elbow", "pitch", "roll")
+MM_PER_INCH = 25.4
+
+
+@dataclass(frozen=True)
+class JointSpec:
+    name: str
+    min_deg: float
+    max_deg: float
+    steps_per_deg: float
+
+    @property
+    def limits_rad(self) -> tuple[float, float]:
+        return math.radians(self.min_deg), math.radians(self.max_deg)
+
+
+@dataclass(frozen=True)
+class Geometry:
+    base_height_mm: float = 195.0
+    upper_arm_mm: float = 177.8
+    forearm_mm: float = 177.8
+    wrist_to_tip_mm: float = 96.5
+
+
+@dataclass(frozen=True)
+class Grip:
+    min_mm: float = 0.0
+    max_mm: float = 76.2
+    steps_per_inch: float = 371.0
+
+    @property
+    def steps_per_mm(self) -> float:
+        return self.steps_per_inch / MM_PER_INCH
+
+
+@dataclass(frozen=True)
+class SpeedModel:
+    """Speed setting ``sp`` (larger is faster) to motor rate.
+
+    The default model treats ``255 - sp`` as a delay count of ``tick_us`` per half-step.
+    """
+
+    min: int = 0
+    max: int = 240
+    default: int = 240
+    fast: int = 240
+    medium: int = 190
+    slow: int = 140
+    tick_us: float = 133.333
+
+    def half_steps_per_second(self, speed: int) -> float:
+        return 1e6 / (max(1, 255 - int(speed)) * self.tick_us)
+
+    def move_seconds(self, half_steps: int, speed: int) -> float:
+        """Time a move takes when its largest motor travel is ``half_steps``.
+
+        All motors start and finish together, so the longest travel sets the time.
+        """
+        return abs(int(half_steps)) / self.half_steps_per_second(speed)
+
+
+@dataclass(frozen=True)
+class SerialSettings:
+    baud: int = 9600
+    command_symbol: str = "@"
+
+
+@dataclass(frozen=True)
+class CollisionModel:
+    """Dimensions of the geometric model the safety checks use (mm)."""
+
+    table_z_mm: float = 0.0
+    table_margin_mm: float = 5.0
+    base_radius_mm: float = 70.0
+    base_top_mm: float = 120.0
+    upper_arm_radius_mm: float = 22.0
+    forearm_radius_mm: float = 20.0
+    wrist_radius_mm: float = 18.0
+    finger_length_mm: float = 45.0
+    finger_radius_mm: float = 7.0
+    path_step_mm: float = 3.0
+
+
+@dataclass(frozen=True)
+class ArmProfile:
+    name: str
+    geometry: Geometry
+    joints: tuple[JointSpec, ...]
+    grip: Grip
+    speed: SpeedModel
+    serial: SerialSettings
+    program_steps: int
+    collision: CollisionModel
+    source: str = field(default="built-in", compare=False)
+
+    def joint(self, name: str) -> JointSpec:
+        for spec in self.joints:
+            if spec.name == name:
+                return spec
+        raise KeyError(name)
+
+    @property
+    def limits_deg(self) -> tuple[tuple[float, float], ...]:
+        return tuple((j.min_deg, j.max_deg) for j in self.joints)
+
+    @property
+    def home_deg(self) -> tuple[float, ...]:
+        return (0.0,) * len(self.joints)
+
+
+# --- loading -----------------------------------------------------------------------------------
+
+
+def _section(cls, data: dict[str, Any], where: str, fail, *, integer=()) -> Any:
+    """Build a dataclass from a TOML table, every field optional with its default."""
+    if not isinstance(data, dict):
+        raise fail(where, "expected a table")
+    known = {f.name for f in fields(cls)}
+    for key in data:
+        if key not in known:
+            raise fail(f"{where}.{key}", f"unknown key (expected one of: {', '.join(sorted(known))})")
+    values = {}
+    for f in fields(cls):
+        default = getattr(cls(), f.name)
+        kind = int if f.name in integer else (str if isinstance(default, str) else float)
+        values[f.name] = require(data, f.name, kind, where=where, fail=fail, default=default)
+    return cls(**values)
+
+
+def profile_from_dict(data: dict[str, Any], text: str = "", path: object = "<profile>") -> ArmProfile:
+    """Validate a parsed profile; errors name the key, its line in ``text`` and why."""
+
+    def fail(key: str, why: str) -> ProfileError:
+        return ProfileError(path, why, key=key, line=key_line(text, key))
+
+    check_format(data, PROFILE_FORMAT, PROFILE_VERSION, fail)
+    name = require(data, "name", str, where="", fail=fail, default="arm")
+    geometry = _section(Geometry, data.get("geometry", {}), "geometry", fail)
+    for f in fields(Geometry):
+        value = getattr(geometry, f.name)
+        if not value > 0:
+            raise fail(f"geometry.{f.name}", f"must be a positive length, got {value}")
+
+    joints_data = data.get("joints")
+    if not isinstance(joints_data, dict):
+        raise fail("joints", "missing: the profile needs a [joints.NAME] table for each joint")
+    joints = []
+    for jname in JOINT_NAMES:
+        jd = joints_data.get(jname)
+        where = f"joints.{jname}"
+        if not isinstance(jd, dict):
+            raise fail(where, "missing")
+        lo = require(jd, "min_deg", float, where=where, fail=fail)
+        hi = require(jd, "max_deg", float, where=where, fail=fail)
+        spd = require(jd, "steps_per_deg", float, where=where, fail=fail)
+        if lo > hi:
+            raise fail(f"{where}.min_deg", f"min_deg {lo} is above max_deg {hi}")
+        if spd <= 0:
+            raise fail(f"{where}.steps_per_deg", f"must be positive, got {spd}")
+        joints.append(JointSpec(jname, lo, hi, spd))
+    extra = set(joints_data) - set(JOINT_NAMES)
+    if extra:
+        raise fail(f"joints.{sorted(extra)[0]}", f"unknown joint (expected {', '.join(JOINT_NAMES)})")
+
+    grip = _section(Grip, data.get("grip", {}), "grip", fail)
+    if grip.min_mm > grip.max_mm or grip.min_mm < 0:
+        raise fail("grip.min_mm", f"grip range {grip.min_mm}..{grip.max_mm} mm is not valid")
+    if grip.steps_per_inch <= 0:
+        raise fail("grip.steps_per_inch", "must be positive")
+
+    speed = _section(SpeedModel, data.get("speed", {}), "speed", fail,
+                     integer=("min", "max", "default", "fast", "medium", "slow"))
+    if not 0 <= speed.min <= speed.max <= 254:
+        raise fail("speed.max", f"speed range {speed.min}..{speed.max} must lie within 0..254")
+    for key in ("default", "fast", "medium", "slow"):
+        if not speed.min <= getattr(speed, key) <= speed.max:
+            raise fail(f"speed.{key}", f"must lie within {speed.min}..{speed.max}")
+    if speed.tick_us <= 0:
+        raise fail("speed.tick_us", "must be positive")
+
+    serial = _section(SerialSettings, data.get("serial", {}), "serial", fail, integer=("baud",))
+    if len(serial.command_symbol) != 1 or not serial.command_symbol.isprintable():
+        raise fail("serial.command_symbol", "must be a single printable character")
+    if serial.baud <= 0:
+        raise fail("serial.baud", "must be positive")
+
+    memory = data.get("memory", {})
+    if not isinstance(memory, dict):
+        raise fail("memory", "expected a table")
+    steps = require(memory, "program_steps", int, where="memory", fail=fail, default=53)
+    if steps < 1:
+        raise fail("memory.program_steps", "must be at least 1")
+
+    collision = _section(CollisionModel, data.get("collision", {}), "collision", fail)
+    if collision.path_step_mm <= 0:
+        raise fail("collision.path_step_mm", "must be positive")
+
+    known = {"format", "version", "name", "geometry", "joints", "grip", "speed", "serial",
+             "memory", "collision"}
+    for key in data:
+        if key not in known:
+            raise fail(key, "unknown key")
+    return ArmProfile(name, geometry, tuple(joints), grip, speed, serial, steps, collision,
+                      source=str(path))
+
+
+def load_profile(path: Path | str) -> ArmProfile:
+    """Load an arm profile file; raises ProfileError naming the file, line and key."""
+    data, text = read_toml(path, ProfileError)
+    return profile_from_dict(data, text, path)
+
+
+def builtin_profile_text() -> str:
+    return resources.files("tm_tui.core.data").joinpath("teachmover.toml").read_text("utf-8")
+
+
+@cache
+def default_profile() -> ArmProfile:
+    """The built-in TeachMover profile (works after any kind of install)."""
+    text = builtin_profile_text()
+    data = parse_toml(text, "built-in teachmover.toml", ProfileError)
+    return profile_from_dict(data, text, "built-in")
