@@ -11,8 +11,13 @@ ROOT = Path(__file__).parents[1]
 
 
 def tm(*args, ok=(0,)):
-    proc = subprocess.run([sys.executable, "-m", "tm_tui", *args], capture_output=True, text=True,
-                          cwd=ROOT, timeout=60)
+    proc = subprocess.run(
+        [sys.executable, "-m", "tm_tui", *args],
+        capture_output=True,
+        text=True,
+        cwd=ROOT,
+        timeout=60,
+    )
     assert proc.returncode in ok, proc.stderr + proc.stdout
     return proc
 
@@ -32,16 +37,18 @@ def test_fk_table_is_readable():
 
 
 def test_fk_with_a_dh_file_and_limit_warning(tmp_path):
-    out = json.loads(tm("fk", "--dh", "programs/dh/teachmover.toml", "--q", "0,150,0,0,0",
-                        "--json").stdout)
+    out = json.loads(
+        tm("fk", "--dh", "programs/dh/teachmover.toml", "--q", "0,150,0,0,0", "--json").stdout
+    )
     assert out["within_limits"] is False and "shoulder" in out["limit_message"]
 
 
 def test_ik_json_lists_branches_and_exit_3_when_unreachable():
     out = json.loads(tm("ik", "--xyz", "300,0,150", "--pitch", "-45", "--json").stdout)
     assert out["reachable"] and out["solutions"][0]["branch"] == "elbow up"
-    fk = json.loads(tm("fk", "--q", ",".join(map(str, out["solutions"][0]["q_deg"])),
-                       "--json").stdout)
+    fk = json.loads(
+        tm("fk", "--q", ",".join(map(str, out["solutions"][0]["q_deg"])), "--json").stdout
+    )
     assert fk["tip_mm"] == pytest.approx([300, 0, 150], abs=1e-6)
     bad = tm("ik", "--xyz", "900,0,150", "--json", ok=(3,))
     assert json.loads(bad.stdout)["reason"] == "too_far"

@@ -1,20 +1,19 @@
 """The ``tm-tui`` command: starts the app, or runs a headless subcommand.
 
-Each subcommand lives in ``tm_tui/commands/NAME.py`` with ``add_parser(subparsers)`` and
-``run(args) -> int``. Modules import only argparse at load time; heavy imports happen in ``run``.
+Each subcommand lives in ``tm_tui/commands/NAME.py`` with ``ORDER`` (its place in the help),
+``add_parser(subparsers)`` and ``run(args) -> int``; they are found by listing that package.
+Modules import only argparse at load time; heavy imports happen in ``run``.
 """
 
 from __future__ import annotations
 
 import argparse
 import importlib
+import pkgutil
 import sys
 from collections.abc import Sequence
 
 from tm_tui import __version__
-
-# (module name in tm_tui.commands, in the order the help lists them)
-COMMANDS = ("fk", "ik", "bench")
 
 EXIT_OK = 0
 EXIT_FAILED = 1
@@ -36,18 +35,34 @@ def build_parser() -> argparse.ArgumentParser:
     )
     parser.add_argument("--version", action="version", version=f"tm-tui {__version__}")
     add_common(parser)
-    parser.add_argument("--port", metavar="DEVICE",
-                        help="serial port or pyserial URL of a real arm (default: the virtual arm)")
+    parser.add_argument(
+        "--port",
+        metavar="DEVICE",
+        help="serial port or pyserial URL of a real arm (default: the virtual arm)",
+    )
     parser.add_argument("--baud", type=int, metavar="N", help="baud rate (default: the profile's)")
-    parser.add_argument("--ascii", action="store_true",
-                        help="draw with ASCII instead of braille (terminals without Unicode)")
+    parser.add_argument(
+        "--ascii",
+        action="store_true",
+        help="draw with ASCII instead of braille (terminals without Unicode)",
+    )
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
-    for name in COMMANDS:
-        module = importlib.import_module(f"tm_tui.commands.{name}")
+    for module in command_modules():
         p = module.add_parser(sub)
         add_common(p)
         p.set_defaults(_run=module.run)
     return parser
+
+
+def command_modules() -> list:
+    import tm_tui.commands as pkg
+
+    modules = []
+    for info in pkgutil.iter_modules(pkg.__path__):
+        module = importlib.import_module(f"tm_tui.commands.{info.name}")
+        if hasattr(module, "add_parser"):
+            modules.append(module)
+    return sorted(modules, key=lambda m: (getattr(m, "ORDER", 100), m.__name__))
 
 
 def main(argv: Sequence[str] | None = None) -> int:

@@ -67,7 +67,7 @@ def test_syntax_error_gives_the_line(tmp_path):
 def test_missing_joint_and_missing_file(tmp_path):
     text = base_text()
     start = text.index("[joints.roll]")
-    f = write(tmp_path, text[:start] + text[text.index("[grip]"):])
+    f = write(tmp_path, text[:start] + text[text.index("[grip]") :])
     with pytest.raises(ProfileError, match="joints.roll"):
         load_profile(f)
     with pytest.raises(ProfileError, match="no such file"):

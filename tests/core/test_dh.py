@@ -50,8 +50,14 @@ def make_chain(rows, convention, **kw):
 
 angle = st.floats(-math.pi, math.pi, allow_nan=False)
 length = st.floats(-500, 500, allow_nan=False)
-row = st.tuples(length, angle, length, angle, st.sampled_from(["revolute", "prismatic"]),
-                st.floats(-1, 1, allow_nan=False))
+row = st.tuples(
+    length,
+    angle,
+    length,
+    angle,
+    st.sampled_from(["revolute", "prismatic"]),
+    st.floats(-1, 1, allow_nan=False),
+)
 
 
 @st.composite
@@ -88,8 +94,9 @@ def test_link_transform_A_is_one_row_of_the_product():
     rows = [(10, 0.3, 20, 0.7, "revolute", 0.1), (5, -0.2, 15, -1.1, "prismatic", 2.0)]
     for conv in ("standard", "modified"):
         chain = make_chain(rows, conv)
-        np.testing.assert_allclose(chain.A(0, 0.4) @ chain.A(1, 3.0),
-                                   reference_fk(rows, conv, [0.4, 3.0]), atol=1e-12)
+        np.testing.assert_allclose(
+            chain.A(0, 0.4) @ chain.A(1, 3.0), reference_fk(rows, conv, [0.4, 3.0]), atol=1e-12
+        )
 
 
 def test_base_and_tool_transforms_apply():
@@ -108,13 +115,17 @@ def test_prismatic_joint_moves_along_z():
 
 def test_planar_2r_hand_checked():
     chain = DHChain([DHLink(a=100), DHLink(a=50)])
-    np.testing.assert_allclose(chain.fkine([math.pi / 2, -math.pi / 2])[:3, 3], [50, 100, 0],
-                               atol=1e-12)
+    np.testing.assert_allclose(
+        chain.fkine([math.pi / 2, -math.pi / 2])[:3, 3], [50, 100, 0], atol=1e-12
+    )
 
 
 def test_jacobian_matches_finite_differences():
-    rows = [(30, 0.2, 40, 0.5, "revolute", 0), (0, 0.1, 0, -0.9, "prismatic", 5),
-            (10, 0, 60, 1.2, "revolute", 0.3)]
+    rows = [
+        (30, 0.2, 40, 0.5, "revolute", 0),
+        (0, 0.1, 0, -0.9, "prismatic", 5),
+        (10, 0, 60, 1.2, "revolute", 0.3),
+    ]
     for conv in ("standard", "modified"):
         chain = make_chain(rows, conv)
         q = np.array([0.3, 20.0, -0.6])
@@ -134,8 +145,9 @@ def test_manipulability_of_planar_2r_is_l1_l2_sin_q2():
 
 
 def test_within_limits_names_the_joint_and_edges_count_as_inside():
-    chain = DHChain([DHLink(name="base", qlim=(-1, 1)), DHLink(name="lift", joint="prismatic",
-                                                                 qlim=(0, 100))])
+    chain = DHChain(
+        [DHLink(name="base", qlim=(-1, 1)), DHLink(name="lift", joint="prismatic", qlim=(0, 100))]
+    )
     assert chain.within_limits([1.0, 100.0])
     bad = chain.within_limits([0.0, 100.5])
     assert not bad and bad.joint == "lift" and bad.index == 1

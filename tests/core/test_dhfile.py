@@ -12,9 +12,14 @@ from tm_tui.core.teachmover import teachmover_chain
 
 
 def test_round_trip_keeps_every_parameter(tmp_path):
-    chain = DHChain([DHLink(d=10, theta=0.5, a=20, alpha=-1.0, offset=0.25, qlim=(-1, 2), name="a"),
-                     DHLink(d=5, joint="prismatic", qlim=(0, 80), offset=3, name="b")],
-                    "modified", name="test arm")
+    chain = DHChain(
+        [
+            DHLink(d=10, theta=0.5, a=20, alpha=-1.0, offset=0.25, qlim=(-1, 2), name="a"),
+            DHLink(d=5, joint="prismatic", qlim=(0, 80), offset=3, name="b"),
+        ],
+        "modified",
+        name="test arm",
+    )
     f = tmp_path / "t.toml"
     save_dh(chain, f)
     back = load_dh(f)
@@ -37,14 +42,14 @@ HEAD = 'format = "tm-tui-dh"\nversion = 1\n'
     ("body", "key", "why"),
     [
         ('[[link]]\njoint = "prismatic"\nd_mm = 1\n', "link.1.q_min_mm", "finite limits"),
-        ('[[link]]\nq_min_deg = 1\n', "link.1.q_max_deg", "both limits"),
-        ('[[link]]\nq_min_mm = 1\nq_max_mm = 2\n', "link.1.q_min_mm", "q_min_deg"),
+        ("[[link]]\nq_min_deg = 1\n", "link.1.q_max_deg", "both limits"),
+        ("[[link]]\nq_min_mm = 1\nq_max_mm = 2\n", "link.1.q_min_mm", "q_min_deg"),
         ('[[link]]\na_mm = "x"\n', "link.1.a_mm", "expected a number"),
-        ('[[link]]\nq_min_deg = 5\nq_max_deg = 1\n', "link.1.q_min_deg", "above"),
+        ("[[link]]\nq_min_deg = 5\nq_max_deg = 1\n", "link.1.q_min_deg", "above"),
         ('[[link]]\njoint = "ball"\n', "link.1.joint", "revolute"),
         ('convention = "craig"\n[[link]]\n', "convention", "standard"),
         ("", "link", "at least one"),
-        ('[[link]]\n[[link]]\nalpha = 3\n', "link.2.alpha", "unknown key"),
+        ("[[link]]\n[[link]]\nalpha = 3\n", "link.2.alpha", "unknown key"),
     ],
 )
 def test_bad_tables_are_reported(body, key, why):
@@ -69,5 +74,5 @@ def test_failed_save_leaves_the_old_file(tmp_path, monkeypatch):
 
 
 def test_degrees_in_file():
-    chain = loads_dh(HEAD + '[[link]]\ntheta_deg = 90\nalpha_deg = 90\na_mm = 10\n')
+    chain = loads_dh(HEAD + "[[link]]\ntheta_deg = 90\nalpha_deg = 90\na_mm = 10\n")
     assert chain.links[0].theta == pytest.approx(math.pi / 2)

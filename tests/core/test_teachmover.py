@@ -27,8 +27,9 @@ def test_elbow_bent_90_points_forearm_down():
 
 
 def test_trunk_90_turns_the_arm_to_y():
-    np.testing.assert_allclose(ARM.chain.fkine([deg(90), 0, 0, 0, 0])[:3, 3], [0, 452.1, 195],
-                               atol=1e-9)
+    np.testing.assert_allclose(
+        ARM.chain.fkine([deg(90), 0, 0, 0, 0])[:3, 3], [0, 452.1, 195], atol=1e-9
+    )
 
 
 def test_shoulder_up_90_points_straight_up():

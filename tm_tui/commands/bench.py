@@ -10,13 +10,22 @@ import sys
 
 from tm_tui.cli import EXIT_OK
 
+ORDER = 90
+
 
 def add_parser(sub) -> argparse.ArgumentParser:
-    p = sub.add_parser("bench", help="print performance figures (median of repeated runs)",
-                       description="Measure and print performance figures against their targets.")
+    p = sub.add_parser(
+        "bench",
+        help="print performance figures (median of repeated runs)",
+        description="Measure and print performance figures against their targets.",
+    )
     p.add_argument("--quick", action="store_true", help="fewer repetitions")
-    p.add_argument("--only", metavar="SUITE", action="append",
-                   help="run only this suite (repeatable): " + ", ".join(suites()))
+    p.add_argument(
+        "--only",
+        metavar="SUITE",
+        action="append",
+        help="run only this suite (repeatable): " + ", ".join(suites()),
+    )
     p.add_argument("--json", action="store_true", help="machine-readable output")
     return p
 
@@ -31,8 +40,10 @@ def run(args: argparse.Namespace) -> int:
     chosen = args.only or suites()
     unknown = set(chosen) - set(suites())
     if unknown:
-        print(f"tm-tui: unknown bench suite {sorted(unknown)[0]!r}; choose from {suites()}",
-              file=sys.stderr)
+        print(
+            f"tm-tui: unknown bench suite {sorted(unknown)[0]!r}; choose from {suites()}",
+            file=sys.stderr,
+        )
         return 2
     rows = []
     for name in chosen:
@@ -40,17 +51,34 @@ def run(args: argparse.Namespace) -> int:
         for fig in module.run(quick=args.quick):
             rows.append((name, fig))
     if args.json:
-        json.dump([{"suite": s, "name": f.name, "value": f.value, "unit": f.unit,
-                    "target": f.target_text or None, "meets_target": f.meets_target}
-                   for s, f in rows], sys.stdout, indent=2)
+        json.dump(
+            [
+                {
+                    "suite": s,
+                    "name": f.name,
+                    "value": f.value,
+                    "unit": f.unit,
+                    "target": f.target_text or None,
+                    "meets_target": f.meets_target,
+                }
+                for s, f in rows
+            ],
+            sys.stdout,
+            indent=2,
+        )
         print()
         return EXIT_OK
     from rich.console import Console
     from rich.table import Table
 
     table = Table(title="tm-tui bench (median of repeated runs)")
-    for col, just in (("suite", "left"), ("figure", "left"), ("measured", "right"),
-                      ("target", "right"), ("", "left")):
+    for col, just in (
+        ("suite", "left"),
+        ("figure", "left"),
+        ("measured", "right"),
+        ("target", "right"),
+        ("", "left"),
+    ):
         table.add_column(col, justify=just)
     for suite, f in rows:
         value = f"{f.value:,.0f}" if f.value >= 1000 else f"{f.value:.3g}"

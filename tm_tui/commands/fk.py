@@ -16,6 +16,8 @@ from tm_tui.commands.common import (
     print_json,
 )
 
+ORDER = 10
+
 
 def add_parser(sub) -> argparse.ArgumentParser:
     p = sub.add_parser(
@@ -24,8 +26,13 @@ def add_parser(sub) -> argparse.ArgumentParser:
         description="Print the tip pose and every frame's transform for the given joint values "
         "(degrees for revolute joints, mm for prismatic ones).",
     )
-    p.add_argument("--q", required=True, type=lambda s: floats(s, what="joint values"),
-                   metavar="Q1,Q2,...", help="joint values, e.g. 0,10,-20,5,0")
+    p.add_argument(
+        "--q",
+        required=True,
+        type=lambda s: floats(s, what="joint values"),
+        metavar="Q1,Q2,...",
+        help="joint values, e.g. 0,10,-20,5,0",
+    )
     p.add_argument("--dh", metavar="FILE", help="a D-H table file (default: the TeachMover)")
     p.add_argument("--json", action="store_true", help="machine-readable output")
     return p
@@ -46,10 +53,12 @@ def run(args: argparse.Namespace) -> int:
     except (DHFileError, ProfileError, UsageError) as exc:
         return fail_usage(str(exc))
     if len(args.q) != chain.n:
-        return fail_usage(f"--q needs {chain.n} joint values for {chain.name or 'this arm'}, "
-                          f"got {len(args.q)}")
-    q = [math.radians(v) if lk.is_revolute else v
-         for v, lk in zip(args.q, chain.links, strict=True)]
+        return fail_usage(
+            f"--q needs {chain.n} joint values for {chain.name or 'this arm'}, got {len(args.q)}"
+        )
+    q = [
+        math.radians(v) if lk.is_revolute else v for v, lk in zip(args.q, chain.links, strict=True)
+    ]
     frames = chain.fkine_all(q)
     T = chain.fkine(q)
     limits = chain.within_limits(q)

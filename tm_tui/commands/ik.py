@@ -6,7 +6,16 @@ import argparse
 import math
 
 from tm_tui.cli import EXIT_OK, EXIT_UNREACHABLE
-from tm_tui.commands.common import UsageError, console, fail_usage, floats, load_profile_arg, print_json
+from tm_tui.commands.common import (
+    UsageError,
+    console,
+    fail_usage,
+    floats,
+    load_profile_arg,
+    print_json,
+)
+
+ORDER = 20
 
 
 def add_parser(sub) -> argparse.ArgumentParser:
@@ -17,12 +26,21 @@ def add_parser(sub) -> argparse.ArgumentParser:
         "mm with the given pitch to ground and roll, or why there is none. "
         "Exit code 3 when the pose is unreachable.",
     )
-    p.add_argument("--xyz", required=True, type=lambda s: floats(s, 3, "coordinates"),
-                   metavar="X,Y,Z", help="tip position in mm, e.g. 300,0,150")
+    p.add_argument(
+        "--xyz",
+        required=True,
+        type=lambda s: floats(s, 3, "coordinates"),
+        metavar="X,Y,Z",
+        help="tip position in mm, e.g. 300,0,150",
+    )
     p.add_argument("--pitch", type=float, default=0.0, help="pitch to ground, deg (default 0)")
     p.add_argument("--roll", type=float, default=0.0, help="roll, deg (default 0)")
-    p.add_argument("--near", type=lambda s: floats(s, 5, "joint values"), metavar="Q1,...,Q5",
-                   help="order the solutions by closeness to these joints (deg)")
+    p.add_argument(
+        "--near",
+        type=lambda s: floats(s, 5, "joint values"),
+        metavar="Q1,...,Q5",
+        help="order the solutions by closeness to these joints (deg)",
+    )
     p.add_argument("--json", action="store_true", help="machine-readable output")
     return p
 
@@ -42,27 +60,40 @@ def run(args: argparse.Namespace) -> int:
         sols = arm.ik(x, y, z, math.radians(args.pitch), math.radians(args.roll), current=near)
     except UnreachableError as exc:
         if args.json:
-            print_json({"target": target, "reachable": False, "reason": exc.reason,
-                        "message": str(exc), "solutions": []})
+            print_json(
+                {
+                    "target": target,
+                    "reachable": False,
+                    "reason": exc.reason,
+                    "message": str(exc),
+                    "solutions": [],
+                }
+            )
         else:
             console().print(f"[yellow]unreachable[/]: {exc}")
         return EXIT_UNREACHABLE
     names = arm.joint_names
     if args.json:
-        print_json({
-            "target": target,
-            "reachable": True,
-            "solutions": [
-                {"branch": s.branch, "q_deg": list(s.q_deg),
-                 "joints_deg": dict(zip(names, s.q_deg, strict=True))}
-                for s in sols
-            ],
-        })
+        print_json(
+            {
+                "target": target,
+                "reachable": True,
+                "solutions": [
+                    {
+                        "branch": s.branch,
+                        "q_deg": list(s.q_deg),
+                        "joints_deg": dict(zip(names, s.q_deg, strict=True)),
+                    }
+                    for s in sols
+                ],
+            }
+        )
         return EXIT_OK
     from rich.table import Table
 
-    table = Table(title=f"IK for x={x:g} y={y:g} z={z:g} mm, pitch {args.pitch:g}, "
-                  f"roll {args.roll:g} deg")
+    table = Table(
+        title=f"IK for x={x:g} y={y:g} z={z:g} mm, pitch {args.pitch:g}, roll {args.roll:g} deg"
+    )
     table.add_column("#", justify="right")
     table.add_column("branch")
     for n in names:

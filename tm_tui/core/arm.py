@@ -138,7 +138,9 @@ def _section(cls, data: dict[str, Any], where: str, fail, *, integer=()) -> Any:
     known = {f.name for f in fields(cls)}
     for key in data:
         if key not in known:
-            raise fail(f"{where}.{key}", f"unknown key (expected one of: {', '.join(sorted(known))})")
+            raise fail(
+                f"{where}.{key}", f"unknown key (expected one of: {', '.join(sorted(known))})"
+            )
     values = {}
     for f in fields(cls):
         default = getattr(cls(), f.name)
@@ -147,7 +149,9 @@ def _section(cls, data: dict[str, Any], where: str, fail, *, integer=()) -> Any:
     return cls(**values)
 
 
-def profile_from_dict(data: dict[str, Any], text: str = "", path: object = "<profile>") -> ArmProfile:
+def profile_from_dict(
+    data: dict[str, Any], text: str = "", path: object = "<profile>"
+) -> ArmProfile:
     """Validate a parsed profile; errors name the key, its line in ``text`` and why."""
 
     def fail(key: str, why: str) -> ProfileError:
@@ -180,7 +184,9 @@ def profile_from_dict(data: dict[str, Any], text: str = "", path: object = "<pro
         joints.append(JointSpec(jname, lo, hi, spd))
     extra = set(joints_data) - set(JOINT_NAMES)
     if extra:
-        raise fail(f"joints.{sorted(extra)[0]}", f"unknown joint (expected {', '.join(JOINT_NAMES)})")
+        raise fail(
+            f"joints.{sorted(extra)[0]}", f"unknown joint (expected {', '.join(JOINT_NAMES)})"
+        )
 
     grip = _section(Grip, data.get("grip", {}), "grip", fail)
     if grip.min_mm > grip.max_mm or grip.min_mm < 0:
@@ -188,8 +194,13 @@ def profile_from_dict(data: dict[str, Any], text: str = "", path: object = "<pro
     if grip.steps_per_inch <= 0:
         raise fail("grip.steps_per_inch", "must be positive")
 
-    speed = _section(SpeedModel, data.get("speed", {}), "speed", fail,
-                     integer=("min", "max", "default", "fast", "medium", "slow"))
+    speed = _section(
+        SpeedModel,
+        data.get("speed", {}),
+        "speed",
+        fail,
+        integer=("min", "max", "default", "fast", "medium", "slow"),
+    )
     if not 0 <= speed.min <= speed.max <= 254:
         raise fail("speed.max", f"speed range {speed.min}..{speed.max} must lie within 0..254")
     for key in ("default", "fast", "medium", "slow"):
@@ -215,13 +226,24 @@ def profile_from_dict(data: dict[str, Any], text: str = "", path: object = "<pro
     if collision.path_step_mm <= 0:
         raise fail("collision.path_step_mm", "must be positive")
 
-    known = {"format", "version", "name", "geometry", "joints", "grip", "speed", "serial",
-             "memory", "collision"}
+    known = {
+        "format",
+        "version",
+        "name",
+        "geometry",
+        "joints",
+        "grip",
+        "speed",
+        "serial",
+        "memory",
+        "collision",
+    }
     for key in data:
         if key not in known:
             raise fail(key, "unknown key")
-    return ArmProfile(name, geometry, tuple(joints), grip, speed, serial, steps, collision,
-                      source=str(path))
+    return ArmProfile(
+        name, geometry, tuple(joints), grip, speed, serial, steps, collision, source=str(path)
+    )
 
 
 def load_profile(path: Path | str) -> ArmProfile:

@@ -82,7 +82,9 @@ class DHChain:
     def __post_init__(self) -> None:
         object.__setattr__(self, "links", tuple(self.links))
         if self.convention not in CONVENTIONS:
-            raise ValueError(f"convention must be 'standard' or 'modified', not {self.convention!r}")
+            raise ValueError(
+                f"convention must be 'standard' or 'modified', not {self.convention!r}"
+            )
         for attr in ("base", "tool"):
             value = getattr(self, attr)
             if value is not None:

@@ -40,8 +40,20 @@ from tm_tui.core.tomlio import (
 DH_FORMAT = "tm-tui-dh"
 DH_VERSION = 1
 MAX_LINKS = 32
-_LINK_KEYS = {"name", "joint", "d_mm", "theta_deg", "a_mm", "alpha_deg", "offset_deg",
-              "offset_mm", "q_min_deg", "q_max_deg", "q_min_mm", "q_max_mm"}
+_LINK_KEYS = {
+    "name",
+    "joint",
+    "d_mm",
+    "theta_deg",
+    "a_mm",
+    "alpha_deg",
+    "offset_deg",
+    "offset_mm",
+    "q_min_deg",
+    "q_max_deg",
+    "q_min_mm",
+    "q_max_mm",
+}
 
 
 def chain_from_dict(data: dict[str, Any], text: str = "", path: object = "<dh>") -> DHChain:
@@ -88,22 +100,26 @@ def chain_from_dict(data: dict[str, Any], text: str = "", path: object = "<dh>")
         wrong = "mm" if revolute else "deg"
         for bound in ("min", "max"):
             if f"q_{bound}_{wrong}" in row:
-                raise fail(f"{where}.q_{bound}_{wrong}",
-                           f"a {joint} joint's limits are q_min_{unit} and q_max_{unit}")
+                raise fail(
+                    f"{where}.q_{bound}_{wrong}",
+                    f"a {joint} joint's limits are q_min_{unit} and q_max_{unit}",
+                )
         has = [f"q_{b}_{unit}" in row for b in ("min", "max")]
         qlim = None
         if all(has):
             low, high = num(f"q_min_{unit}"), num(f"q_max_{unit}")
             if not low <= high:
-                raise fail(f"{where}.q_min_{unit}", f"q_min_{unit} {low:g} is above q_max_{unit} "
-                           f"{high:g}")
+                raise fail(
+                    f"{where}.q_min_{unit}", f"q_min_{unit} {low:g} is above q_max_{unit} {high:g}"
+                )
             qlim = (math.radians(low), math.radians(high)) if revolute else (low, high)
         elif any(has):
             missing = "q_max" if has[0] else "q_min"
             raise fail(f"{where}.{missing}_{unit}", "give both limits or neither")
         elif not revolute:
-            raise fail(f"{where}.q_min_mm", "a prismatic joint needs finite limits: "
-                       "q_min_mm and q_max_mm")
+            raise fail(
+                f"{where}.q_min_mm", "a prismatic joint needs finite limits: q_min_mm and q_max_mm"
+            )
         offset = math.radians(num("offset_deg")) if revolute else num("offset_mm")
         links.append(
             DHLink(
@@ -139,13 +155,20 @@ def chain_to_dict(chain: DHChain) -> dict[str, Any]:
         if lk.qlim is not None:
             low, high = lk.qlim
             if lk.is_revolute:
-                row["q_min_deg"], row["q_max_deg"] = _clean(math.degrees(low)), _clean(
-                    math.degrees(high))
+                row["q_min_deg"], row["q_max_deg"] = (
+                    _clean(math.degrees(low)),
+                    _clean(math.degrees(high)),
+                )
             else:
                 row["q_min_mm"], row["q_max_mm"] = _clean(low), _clean(high)
         rows.append(row)
-    return {"format": DH_FORMAT, "version": DH_VERSION, "name": chain.name,
-            "convention": chain.convention, "link": rows}
+    return {
+        "format": DH_FORMAT,
+        "version": DH_VERSION,
+        "name": chain.name,
+        "convention": chain.convention,
+        "link": rows,
+    }
 
 
 def _clean(value: float) -> float:

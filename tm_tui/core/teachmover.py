@@ -299,7 +299,9 @@ class TeachMover:
         """
         (s_lo, s_hi), (e_lo, e_hi), (p_lo, p_hi) = self.limits[1], self.limits[2], self.limits[3]
         q2, q3, q4 = np.meshgrid(
-            np.linspace(s_lo, s_hi, 72), np.linspace(e_lo, e_hi, 60), np.linspace(p_lo, p_hi, 25),
+            np.linspace(s_lo, s_hi, 72),
+            np.linspace(e_lo, e_hi, 60),
+            np.linspace(p_lo, p_hi, 25),
             indexing="ij",
         )
         r = self.La * np.cos(q2) + self.Lb * np.cos(q2 + q3) + self.L2 * np.cos(q2 + q3 + q4)

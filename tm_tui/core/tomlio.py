@@ -111,8 +111,14 @@ def require(
 
 
 def _kind_name(kinds: tuple[type, ...]) -> str:
-    names = {float: "a number", int: "a whole number", str: "text", bool: "true or false",
-             list: "a list", dict: "a table"}
+    names = {
+        float: "a number",
+        int: "a whole number",
+        str: "text",
+        bool: "true or false",
+        list: "a list",
+        dict: "a table",
+    }
     return " or ".join(names.get(k, k.__name__) for k in kinds)
 
 
@@ -122,7 +128,7 @@ def check_format(
     """Check the ``format`` and ``version`` keys; returns the version."""
     fmt = data.get("format")
     if fmt != expected:
-        raise fail("format", f"expected format = \"{expected}\", got {fmt!r}")
+        raise fail("format", f'expected format = "{expected}", got {fmt!r}')
     version = data.get("version")
     if not isinstance(version, int) or isinstance(version, bool) or version < 1:
         raise fail("version", f"expected a whole number >= 1, got {version!r}")
