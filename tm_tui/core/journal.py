@@ -1,0 +1,512 @@
+"""The edit journal: nothing typed into a program is lost to a crash or a dropped SSH session.
+
+Every change to the open program is appended to a journal file and fsynced before the edit
+returns. A clean save, or closing without unsaved changes, removes the journal; anything else
+(a crash, ``kill -9``, a dropped SSH session, a power cut) leaves it, and the next start finds
+it with ``find_recoverable(path)`` (one file) or ``find_all_recoverable()`` (everything this
+user left behind) and offers the work back.
+
+Where journals live:
+
+* beside the program: ``DIR/.NAME.toml.SESSION.tm-journal`` (a hidden file, easy to find by
+  hand with ``ls -a``), with a small pointer in the state folder so a start without a file
+  name can find it too;
+* untitled programs, and programs in a folder tm-tui cannot write to, in the per-user state
+  folder ``$XDG_STATE_HOME/tm-tui/journal/`` (default ``~/.local/state/tm-tui/journal/``).
+
+Each session writes its own journal (``SESSION`` is the process id and a random token), so two
+sessions never write the same file. A live session holds an exclusive ``flock`` on its journal;
+the lock dies with the process, however it dies, which is how recovery tells a crashed
+session's journal from a running one's.
+
+The format is JSON lines: a header, then one record per change holding the whole program's
+file text (a program is a few kB; whole snapshots make recovery trivially correct). A torn
+last line from a crash mid-write is ignored. After ``COMPACT_AFTER`` records the journal is
+rewritten to one record, atomically.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+import re
+import secrets
+import socket
+import time
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+
+from tm_tui.core.arm import ArmProfile
+from tm_tui.core.errors import ProgramFileError, TmTuiError
+from tm_tui.core.program import Program, ProgramEditor, dumps_program, loads_program
+
+try:  # POSIX: the lock that tells a live session from a crashed one
+    import fcntl
+except ImportError:  # pragma: no cover - Windows: journals work, liveness is by pid only
+    fcntl = None  # type: ignore[assignment]
+
+JOURNAL_SUFFIX = ".tm-journal"
+POINTER_SUFFIX = ".tm-journal-ref"
+JOURNAL_MAGIC = "tm-tui-journal"
+JOURNAL_VERSION = 1
+COMPACT_AFTER = 200
+_SESSION = r"\d+-[0-9a-f]+"
+
+
+class JournalError(TmTuiError):
+    """The journal could not be written (disk full, permission denied, ...)."""
+
+
+def state_dir() -> Path:
+    """Per-user folder for untitled programs' journals and pointers to the others."""
+    base = os.environ.get("XDG_STATE_HOME") or os.path.join(
+        os.path.expanduser("~"), ".local", "state"
+    )
+    return Path(base) / "tm-tui" / "journal"
+
+
+def _sha(data: bytes) -> str:
+    return hashlib.sha256(data).hexdigest()
+
+
+def _file_sha(path: Path | None) -> str | None:
+    if path is None:
+        return None
+    try:
+        return _sha(path.read_bytes())
+    except OSError:
+        return None
+
+
+def _fsync_dir(folder: Path) -> None:
+    try:
+        fd = os.open(folder, os.O_RDONLY)
+    except OSError:
+        return
+    try:
+        os.fsync(fd)
+    except OSError:
+        pass
+    finally:
+        os.close(fd)
+
+
+def _lock(fd: int) -> bool:
+    """Take the exclusive lock without waiting; False when another process holds it."""
+    if fcntl is None:
+        return True
+    try:
+        fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+    except BlockingIOError:
+        return False
+    return True
+
+
+def _sync(fd: int) -> None:
+    (getattr(os, "fdatasync", None) or os.fsync)(fd)
+
+
+def _line(obj: dict) -> bytes:
+    return (json.dumps(obj, ensure_ascii=False, separators=(",", ":")) + "\n").encode("utf-8")
+
+
+def _beside_name(program_path: Path, session: str) -> Path:
+    return program_path.parent / f".{program_path.name}.{session}{JOURNAL_SUFFIX}"
+
+
+def _state_name(folder: Path, program_path: Path | None, session: str) -> Path:
+    if program_path is None:
+        return folder / f"untitled.{session}{JOURNAL_SUFFIX}"
+    digest = hashlib.sha1(str(program_path).encode()).hexdigest()[:10]
+    return folder / f"{program_path.stem}-{digest}.{session}{JOURNAL_SUFFIX}"
+
+
+class Journal:
+    """The journal of one open program in one session.
+
+    Nothing touches the disk until the first change. ``record`` appends and fsyncs; ``saved``
+    (a clean save) and ``discard`` (the user threw the changes away) remove the journal;
+    ``close`` releases it but keeps it for recovery.
+    """
+
+    def __init__(
+        self,
+        program_path: Path | str | None,
+        *,
+        base_text: str | None = None,
+        state_folder: Path | str | None = None,
+    ):
+        self.program_path = Path(program_path).resolve() if program_path else None
+        self.state_folder = Path(state_folder) if state_folder else state_dir()
+        self.session = f"{os.getpid()}-{secrets.token_hex(4)}"
+        if base_text is not None:
+            self._base = _sha(base_text.encode("utf-8"))
+        else:
+            self._base = _file_sha(self.program_path)
+        self.path: Path | None = None  # the journal file, once it exists
+        self._pointer: Path | None = None
+        self._fd: int | None = None
+        self._records = 0  # in the file now
+        self._seq = 0  # changes recorded this session
+        self.problem: str | None = None  # the last write failure, for the UI to show
+
+    # --- writing ------------------------------------------------------------------------------
+
+    def _header(self) -> dict:
+        return {
+            "journal": JOURNAL_MAGIC,
+            "version": JOURNAL_VERSION,
+            "program_path": str(self.program_path) if self.program_path else None,
+            "base_sha256": self._base,
+            "started": time.time(),
+            "pid": os.getpid(),
+            "host": socket.gethostname(),
+        }
+
+    def _create(self, target: Path, lines: list[bytes]) -> int:
+        """Write ``lines`` to ``target`` atomically, returning an fd that holds its lock.
+
+        The file is written and locked under a temporary name, then renamed: another process
+        looking for crashed sessions never sees it unlocked.
+        """
+        tmp = target.with_name(target.name + ".tmp")
+        fd = os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_TRUNC | os.O_APPEND, 0o600)
+        try:
+            _lock(fd)
+            os.write(fd, b"".join(lines))
+            _sync(fd)
+            os.replace(tmp, target)
+        except BaseException:
+            os.close(fd)
+            try:
+                os.unlink(tmp)
+            except OSError:
+                pass
+            raise
+        _fsync_dir(target.parent)
+        return fd
+
+    def _open(self, first: bytes) -> None:
+        header = _line(self._header())
+        targets = []
+        if self.program_path is not None:
+            targets.append(_beside_name(self.program_path, self.session))
+        targets.append(_state_name(self.state_folder, self.program_path, self.session))
+        errors = []
+        for target in targets:
+            try:
+                target.parent.mkdir(parents=True, exist_ok=True)
+                self._fd = self._create(target, [header, first])
+            except OSError as exc:  # a read-only folder: try the state folder
+                errors.append(f"{target.parent}: {exc.strerror or exc}")
+                continue
+            self.path = target
+            self._records = 1
+            if target.parent != self.state_folder:
+                self._write_pointer()
+            return
+        raise JournalError("cannot write the edit journal (" + "; ".join(errors) + ")")
+
+    def _write_pointer(self) -> None:
+        """A pointer in the state folder, so a start without a file name finds this journal."""
+        assert self.path is not None
+        pointer = self.state_folder / f"{self.session}{POINTER_SUFFIX}"
+        try:
+            pointer.parent.mkdir(parents=True, exist_ok=True)
+            pointer.write_text(str(self.path.resolve()) + "\n", encoding="utf-8")
+            self._pointer = pointer
+        except OSError:
+            self._pointer = None  # recovery by file name still works
+
+    def record(self, program: Program, label: str) -> None:
+        """Append the program as it is after ``label``, durably (fsync) before returning."""
+        self._seq += 1
+        line = _line(
+            {"n": self._seq, "time": time.time(), "label": label, "program": dumps_program(program)}
+        )
+        try:
+            if self._fd is None:
+                self._open(line)
+            elif self._records >= COMPACT_AFTER:
+                self._compact(line)
+            else:
+                os.write(self._fd, line)
+                _sync(self._fd)
+                self._records += 1
+        except OSError as exc:
+            self.problem = f"cannot write the edit journal {self.path}: {exc.strerror or exc}"
+            raise JournalError(self.problem) from None
+        self.problem = None
+
+    def _compact(self, last: bytes) -> None:
+        assert self.path is not None and self._fd is not None
+        fd = self._create(self.path, [_line(self._header()), last])
+        os.close(self._fd)
+        self._fd = fd
+        self._records = 1
+
+    # --- ending -------------------------------------------------------------------------------
+
+    def _remove(self) -> None:
+        if self._fd is not None:
+            os.close(self._fd)
+            self._fd = None
+        for p in (self.path, self._pointer):
+            if p is not None:
+                try:
+                    p.unlink()
+                except FileNotFoundError:
+                    pass
+        if self.path is not None:
+            _fsync_dir(self.path.parent)
+        self.path = self._pointer = None
+        self._records = 0
+
+    def saved(self, program_path: Path | str | None = None, text: str | None = None) -> None:
+        """After a clean save: the journal goes; later edits start a new one from ``text``."""
+        self._remove()
+        if program_path is not None:
+            self.program_path = Path(program_path).resolve()
+        self._base = (
+            _sha(text.encode("utf-8")) if text is not None else _file_sha(self.program_path)
+        )
+
+    def discard(self) -> None:
+        """The user threw the unsaved changes away: remove the journal."""
+        self._remove()
+
+    def close(self) -> None:
+        """Release the journal but keep it (the program had unsaved changes)."""
+        if self._fd is not None:
+            os.close(self._fd)
+            self._fd = None
+
+    def __del__(self) -> None:  # an fd must not outlive the object
+        try:
+            self.close()
+        except Exception:
+            pass
+
+    # --- wiring to an editor ------------------------------------------------------------------
+
+    def attach(
+        self, editor: ProgramEditor, on_problem: Callable[[str], None] | None = None
+    ) -> Callable[[], None]:
+        """Record every change of ``editor``; clear the journal when it saves.
+
+        A failing write never undoes the user's edit: it sets ``problem`` and calls
+        ``on_problem`` so the UI can warn that the work is not being journaled.
+        """
+
+        def listen(kind: str, change, program: Program) -> None:
+            if kind == "saved":
+                self.saved(editor.path, dumps_program(program))
+                return
+            label = change.label if kind == "edit" else f"{kind} {change.label}"
+            try:
+                self.record(program, label)
+            except JournalError as exc:
+                if on_problem is not None:
+                    on_problem(str(exc))
+
+        return editor.subscribe(listen)
+
+
+# --- recovery ----------------------------------------------------------------------------------
+
+
+@dataclass
+class Recovery:
+    """Unsaved work a crashed session left in a journal."""
+
+    journal_path: Path
+    program_path: Path | None
+    text: str  # the program's file text after the last journaled change
+    edits: int
+    label: str  # the last change
+    time: float
+    host: str
+    base_changed: bool  # the file on disk is no longer what those edits started from
+    pointer: Path | None = None
+
+    def load(self, profile: ArmProfile) -> Program:
+        """The recovered program; ProgramFileError (naming the journal) if it no longer fits."""
+        return loads_program(self.text, profile, self.journal_path)
+
+    def discard(self) -> None:
+        for p in (self.journal_path, self.pointer):
+            if p is not None:
+                try:
+                    p.unlink()
+                except FileNotFoundError:
+                    pass
+
+    def summary(self) -> str:
+        what = self.program_path.name if self.program_path else "an untitled program"
+        when = time.strftime("%Y-%m-%d %H:%M", time.localtime(self.time))
+        s = "s" if self.edits != 1 else ""
+        text = f"{self.edits} unsaved edit{s} to {what} from {when} (last: {self.label})"
+        if self.base_changed:
+            text += "; the file has changed on disk since"
+        return text
+
+
+def _read(path: Path, pointer: Path | None = None) -> tuple[Recovery | None, bool]:
+    """(recovery or None, live). Holding the lock while reading keeps a finder in another
+    process from pruning the same journal at the same time."""
+    try:
+        fd = os.open(path, os.O_RDONLY)
+    except OSError:
+        return None, False
+    try:
+        if not _lock(fd):
+            return None, True
+        data = b""
+        while chunk := os.read(fd, 1 << 16):
+            data += chunk
+    finally:
+        os.close(fd)
+    header, last = None, None
+    for raw in data.split(b"\n"):  # the last element is "" or a torn line
+        try:
+            obj = json.loads(raw)
+        except ValueError:
+            continue
+        if not isinstance(obj, dict):
+            continue
+        if obj.get("journal") == JOURNAL_MAGIC:
+            header = obj
+        elif header is not None and isinstance(obj.get("program"), str):
+            last = obj
+    if header is None or last is None:
+        return None, False
+    prog = header.get("program_path")
+    program_path = Path(prog) if prog else None
+    current = _file_sha(program_path)
+    base = header.get("base_sha256")
+    rec = Recovery(
+        journal_path=path,
+        program_path=program_path,
+        text=last["program"],
+        edits=int(last.get("n", 1)),
+        label=str(last.get("label", "")),
+        time=float(last.get("time", 0.0)),
+        host=str(header.get("host", "")),
+        base_changed=current != base,
+        pointer=pointer,
+    )
+    if program_path is not None and current is not None:
+        try:
+            if program_path.read_text(encoding="utf-8") == rec.text:
+                return None, False  # the file already holds exactly this: nothing to recover
+        except (OSError, UnicodeDecodeError):
+            pass
+    return rec, False
+
+
+def _gather(candidates: list[tuple[Path, Path | None]]) -> list[Recovery]:
+    found = []
+    seen = set()
+    for path, pointer in candidates:
+        key = path.resolve()
+        if key in seen:
+            continue
+        seen.add(key)
+        rec, live = _read(path, pointer)
+        if rec is not None:
+            found.append(rec)
+        elif not live:
+            # nothing to recover in it (no edits, or already saved): tidy it away
+            for p in (path, pointer):
+                if p is not None:
+                    try:
+                        p.unlink()
+                    except OSError:
+                        pass
+    found.sort(key=lambda r: r.time, reverse=True)
+    return found
+
+
+def _pointed(folder: Path) -> list[tuple[Path, Path | None]]:
+    out = []
+    for pointer in folder.glob(f"*{POINTER_SUFFIX}"):
+        try:
+            target = Path(pointer.read_text(encoding="utf-8").strip())
+        except OSError:
+            continue
+        if target.exists():
+            out.append((target, pointer))
+        else:
+            try:
+                pointer.unlink()  # its journal was saved away or discarded
+            except OSError:
+                pass
+    return out
+
+
+def find_recoverable(
+    program_path: Path | str, *, state_folder: Path | str | None = None
+) -> list[Recovery]:
+    """Unsaved work crashed sessions left for this program file, newest first.
+
+    Journals of running sessions are skipped; journals with nothing to recover are removed.
+    """
+    path = Path(program_path).resolve()
+    folder = Path(state_folder) if state_folder else state_dir()
+    beside = re.compile(rf"^\.{re.escape(path.name)}\.{_SESSION}{re.escape(JOURNAL_SUFFIX)}$")
+    candidates: list[tuple[Path, Path | None]] = []
+    if path.parent.is_dir():
+        candidates += [(p, None) for p in path.parent.iterdir() if beside.match(p.name)]
+    pointers = {t.resolve(): ptr for t, ptr in _pointed(folder)} if folder.is_dir() else {}
+    candidates = [(p, pointers.get(p.resolve())) for p, _ in candidates]
+    if folder.is_dir():
+        digest = hashlib.sha1(str(path).encode()).hexdigest()[:10]
+        mine = re.compile(
+            rf"^{re.escape(path.stem)}-{digest}\.{_SESSION}{re.escape(JOURNAL_SUFFIX)}$"
+        )
+        candidates += [(p, None) for p in folder.iterdir() if mine.match(p.name)]
+    return _gather(candidates)
+
+
+def find_all_recoverable(*, state_folder: Path | str | None = None) -> list[Recovery]:
+    """Every piece of unsaved work this user's crashed sessions left, newest first."""
+    folder = Path(state_folder) if state_folder else state_dir()
+    if not folder.is_dir():
+        return []
+    candidates = [(p, None) for p in folder.glob(f"*{JOURNAL_SUFFIX}")]
+    candidates += _pointed(folder)
+    return _gather(candidates)
+
+
+def recover_into(
+    recovery: Recovery, profile: ArmProfile, journal: Journal | None = None
+) -> ProgramEditor:
+    """An editor holding the recovered work as one undoable, unsaved change.
+
+    Undo returns to the file as it is on disk. With ``journal``, the new session's journal
+    records the recovered state before the old journal is removed, so a second crash loses
+    nothing; without one the old journal stays until ``recovery.discard()``.
+    """
+    program = recovery.load(profile)
+    path = recovery.program_path
+    editor = None
+    if path is not None and path.exists():
+        try:
+            editor = ProgramEditor.open(path, profile)
+        except ProgramFileError:
+            editor = None  # the file itself went bad: start from the recovered state alone
+    if editor is None:
+        editor = ProgramEditor(program, profile, path)
+        editor._saved = None  # never saved in this form: dirty
+        if journal is not None:
+            journal.attach(editor)
+            journal.record(program, "recover unsaved work")
+    else:
+        if journal is not None:
+            journal.attach(editor)
+        editor.replace_program(program, "recover unsaved work")
+    if journal is not None:  # the work is safe in the new journal now
+        recovery.discard()
+    return editor

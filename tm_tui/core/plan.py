@@ -1,0 +1,171 @@
+"""What a program does on the arm: motor targets, relative moves, their durations, a timeline.
+
+Each waypoint's absolute half-step target is rounded once (``steps_from_joints``); a move is
+``target - previous target`` of integers, so the counters after a run are exactly the last
+waypoint's target, however long the program. The encoding of these numbers as serial lines
+lives in ``tm_tui.protocol`` (``tmc.py``); the numbers are decided here.
+
+All six motors of one @STEP start and finish together, so a move is a straight line in motor
+steps (and so in joint angles, a linear map of them), taking as long as its longest travel
+needs at its speed. ``Timeline`` samples that motion for the animation and for progress.
+"""
+
+from __future__ import annotations
+
+import bisect
+from collections.abc import Sequence
+from dataclasses import dataclass
+from functools import cached_property
+
+import numpy as np
+
+from tm_tui.core.arm import ArmProfile
+from tm_tui.core.errors import JointLimitError, StepRangeError
+from tm_tui.core.program import Program, ProgramEditError, check_fits_memory
+from tm_tui.core.steps import joints_from_steps_batch, relative_steps, steps_from_joints
+
+ZERO_STEPS = (0, 0, 0, 0, 0, 0)
+
+
+@dataclass(frozen=True)
+class Move:
+    """The move to one waypoint."""
+
+    number: int  # the waypoint's number, 1 = home
+    speed: int
+    target: tuple[int, ...]  # absolute half-steps after the move
+    relative: tuple[int, ...]  # the @STEP arguments
+    seconds: float  # how long the arm takes (the profile's speed model)
+
+    @property
+    def longest(self) -> int:
+        return max(abs(v) for v in self.relative)
+
+
+def waypoint_targets(profile: ArmProfile, program: Program) -> list[tuple[int, ...]]:
+    """Absolute half-step targets of every waypoint (the @QWRITE positions).
+
+    Raises ProgramEditError naming the waypoint when one is out of range or not encodable.
+    """
+    out = []
+    for number, wp in enumerate(program.waypoints, start=1):
+        try:
+            out.append(steps_from_joints(profile, wp.q_deg, wp.grip_mm))
+        except (JointLimitError, StepRangeError) as exc:
+            raise ProgramEditError(f"waypoint {number}: {exc}") from None
+    return out
+
+
+def plan_moves(
+    profile: ArmProfile, program: Program, start_steps: Sequence[int] = ZERO_STEPS
+) -> list[Move]:
+    """One move per waypoint, from ``start_steps`` (the counters now; zero = at home).
+
+    The first move goes to waypoint 1, home: from anywhere, an online run starts at home.
+    """
+    moves = []
+    current = tuple(int(v) for v in start_steps)
+    for i, target in enumerate(waypoint_targets(profile, program)):
+        rel = relative_steps(target, current)
+        sp = program.speed_of(i)
+        secs = profile.speed.move_seconds(max(abs(v) for v in rel), sp)
+        moves.append(Move(i + 1, sp, target, rel, secs))
+        current = target
+    return moves
+
+
+@dataclass(frozen=True)
+class DownloadStep:
+    """One step of a program in the arm's memory (one @QWRITE)."""
+
+    step: int  # from 1
+    speed: int
+    positions: tuple[int, ...]  # absolute half-steps
+
+
+def plan_download(profile: ArmProfile, program: Program) -> list[DownloadStep]:
+    """The @QWRITE steps of a program; ProgramTooLongError when memory cannot hold it."""
+    check_fits_memory(profile, program)
+    return [
+        DownloadStep(i + 1, program.speed_of(i), target)
+        for i, target in enumerate(waypoint_targets(profile, program))
+    ]
+
+
+def run_seconds(moves: Sequence[Move]) -> float:
+    return sum(m.seconds for m in moves)
+
+
+@dataclass(frozen=True)
+class Frame:
+    """Where the arm is at one instant of a run."""
+
+    t: float
+    q_deg: tuple[float, ...]
+    grip_mm: float
+    index: int  # 0-based index of the waypoint being moved to
+    fraction: float  # of that move done, 0..1
+
+    @property
+    def number(self) -> int:
+        return self.index + 1
+
+
+class Timeline:
+    """The motion of a run through time, exactly as the arm's motors make it.
+
+    ``at(t)`` (one frame) and ``sample(ts)`` (vectorised) interpolate in motor steps between
+    the rounded targets, so the animation shows the half-step positions the arm will reach.
+    ``min_move_s`` gives zero-length moves (two equal waypoints) a visible beat.
+    """
+
+    def __init__(
+        self,
+        profile: ArmProfile,
+        program: Program,
+        start_steps: Sequence[int] = ZERO_STEPS,
+        *,
+        min_move_s: float = 0.0,
+    ):
+        self.profile = profile
+        self.moves = plan_moves(profile, program, start_steps)
+        self._points = np.array([start_steps, *(m.target for m in self.moves)], float)
+        durations = [max(m.seconds, min_move_s) for m in self.moves]
+        self._ends = np.cumsum(durations)
+        self.duration = float(self._ends[-1]) if len(durations) else 0.0
+
+    @cached_property
+    def waypoint_times(self) -> tuple[float, ...]:
+        """When the arm arrives at each waypoint."""
+        return tuple(float(t) for t in self._ends)
+
+    def _locate(self, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        t = np.clip(np.asarray(t, float), 0.0, self.duration)
+        idx = np.searchsorted(self._ends, t, side="left")
+        idx = np.minimum(idx, len(self._ends) - 1)
+        start = np.where(idx > 0, self._ends[np.maximum(idx - 1, 0)], 0.0)
+        span = self._ends[idx] - start
+        frac = np.where(span > 0, (t - start) / np.where(span > 0, span, 1.0), 1.0)
+        return idx, np.clip(frac, 0.0, 1.0)
+
+    def sample(self, ts: Sequence[float]) -> tuple[np.ndarray, np.ndarray]:
+        """(N, 5) joints (deg) and (N,) grips (mm) at the times ``ts`` (s)."""
+        idx, frac = self._locate(np.asarray(ts, float))
+        a, b = self._points[idx], self._points[idx + 1]
+        steps = a + (b - a) * frac[:, None]
+        return joints_from_steps_batch(self.profile, steps)
+
+    def at(self, t: float) -> Frame:
+        idx, frac = self._locate(np.array([t]))
+        Q, G = self.sample([t])
+        return Frame(
+            min(max(float(t), 0.0), self.duration),
+            tuple(float(v) for v in Q[0]),
+            float(G[0]),
+            int(idx[0]),
+            float(frac[0]),
+        )
+
+    def index_at(self, t: float) -> int:
+        """0-based index of the waypoint being moved to at time ``t``."""
+        return min(bisect.bisect_left(self.waypoint_times, t), len(self.moves) - 1)
