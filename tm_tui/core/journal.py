@@ -207,7 +207,10 @@ class Journal:
             if target.parent != self.state_folder:
                 self._write_pointer()
             return
-        raise JournalError("cannot write the edit journal (" + "; ".join(errors) + ")")
+        raise JournalError(
+            "cannot write the edit journal (" + "; ".join(errors) + "): "
+            "a crash would lose the unsaved edits, save soon"
+        )
 
     def _write_pointer(self) -> None:
         """A pointer in the state folder, so a start without a file name finds this journal."""
@@ -235,8 +238,17 @@ class Journal:
                 os.write(self._fd, line)
                 _sync(self._fd)
                 self._records += 1
+        except JournalError as exc:
+            self.problem = str(exc)
+            raise
         except OSError as exc:
-            self.problem = f"cannot write the edit journal {self.path}: {exc.strerror or exc}"
+            self.problem = (
+                f"cannot write the edit journal {self.path}: {exc.strerror or exc}; "
+                "a crash would lose the unsaved edits, save soon"
+            )
+            # a half-written line may be left behind: start the file afresh next time (every
+            # record is a whole snapshot, so nothing is lost by that)
+            self.close()
             raise JournalError(self.problem) from None
         self.problem = None
 
