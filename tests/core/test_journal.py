@@ -267,3 +267,31 @@ def test_a_running_session_is_not_offered_but_found_once_it_is_killed(program_fi
     assert rec.program_path == program_file.resolve() and rec.edits == 3
     assert rec.load(PROFILE) == replay(program_file, 3)
     assert "3 unsaved edits to arm.toml" in rec.summary()
+
+
+def test_work_on_a_file_that_has_since_vanished_is_recovered_unsaved(program_file, state):
+    ed, j = open_with_journal(program_file, state)
+    ed.add(B)
+    j.close()
+    program_file.unlink()
+    (rec,) = find_recoverable(program_file, state_folder=state)
+    assert rec.base_changed
+    j2 = Journal(program_file, state_folder=state)
+    back = recover_into(rec, PROFILE, j2)
+    assert back.dirty and back.program.waypoints[-1] == B and back.path == program_file.resolve()
+    assert j2.path.exists() and not rec.journal_path.exists()
+    back.save()
+    assert program_file.exists() and j2.path is None
+
+
+def test_find_all_lists_every_crashed_session_newest_first(program_file, state, tmp_path):
+    ed, j = open_with_journal(program_file, state)
+    ed.add(B)
+    j.close()
+    other = ProgramEditor.untitled(PROFILE)
+    j2 = Journal(None, state_folder=state)
+    j2.attach(other)
+    other.add(A)
+    j2.close()
+    found = find_all_recoverable(state_folder=state)
+    assert [r.program_path for r in found] == [None, program_file.resolve()]

@@ -18,13 +18,13 @@ from tm_tui.core.program import (
     ProgramEditError,
     Waypoint,
     WaypointError,
-    check_program,
     dumps_program,
     load_program,
     loads_program,
     pose_of,
     program_csv,
     save_program,
+    validate_program,
 )
 from tm_tui.core.teachmover import TeachMover
 
@@ -86,14 +86,14 @@ def test_check_program_names_the_waypoint_and_what_is_wrong():
         [Waypoint.home(), Waypoint((0, 150, 0, 0, 0), 0, None, "")]
     )
     with pytest.raises(WaypointError, match=r"waypoint 2: shoulder 150 deg .* -35\.\.144") as e:
-        check_program(PROFILE, bad)
+        validate_program(PROFILE, bad)
     assert e.value.number == 2 and e.value.key == "shoulder_deg"
     not_home = small_program().with_waypoints([Waypoint((5, 0, 0, 0, 0), 0)])
     with pytest.raises(WaypointError, match="waypoint 1 must be home"):
-        check_program(PROFILE, not_home)
+        validate_program(PROFILE, not_home)
     fast = Program("x", PROFILE.name, 250, (Waypoint.home(),))
     with pytest.raises(ProgramEditError, match="default speed 250 is outside .* 0..240"):
-        check_program(PROFILE, fast)
+        validate_program(PROFILE, fast)
 
 
 # --- files -------------------------------------------------------------------------------------

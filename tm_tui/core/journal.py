@@ -511,7 +511,7 @@ def recover_into(
             editor = None  # the file itself went bad: start from the recovered state alone
     if editor is None:
         editor = ProgramEditor(program, profile, path)
-        editor._saved = None  # never saved in this form: dirty
+        editor.mark_unsaved()
         if journal is not None:
             journal.attach(editor)
             journal.record(program, "recover unsaved work")

@@ -221,7 +221,7 @@ def _check_text(value: str, what: str) -> str | None:
     return None
 
 
-def check_speed(profile: ArmProfile, speed: int, what: str = "speed") -> str | None:
+def speed_problem(profile: ArmProfile, speed: int, what: str = "speed") -> str | None:
     """Why ``speed`` is not a valid speed setting for the profile, or None."""
     lo, hi = profile.speed.min, profile.speed.max
     if not lo <= speed <= hi:
@@ -229,7 +229,7 @@ def check_speed(profile: ArmProfile, speed: int, what: str = "speed") -> str | N
     return None
 
 
-def check_waypoint(profile: ArmProfile, waypoint: Waypoint, number: int) -> None:
+def validate_waypoint(profile: ArmProfile, waypoint: Waypoint, number: int) -> None:
     """Raise WaypointError naming the first value the profile does not allow.
 
     Waypoint 1 must be home: every run starts from the counters' zero.
@@ -253,7 +253,7 @@ def check_waypoint(profile: ArmProfile, waypoint: Waypoint, number: int) -> None
             f"{g.min_mm:g}..{g.max_mm:g} mm",
         )
     if waypoint.speed is not None:
-        why = check_speed(profile, waypoint.speed)
+        why = speed_problem(profile, waypoint.speed)
         if why:
             raise WaypointError(number, "speed", why)
     why = _check_text(waypoint.note, "the note")
@@ -271,7 +271,7 @@ def check_waypoint(profile: ArmProfile, waypoint: Waypoint, number: int) -> None
         )
 
 
-def check_program(profile: ArmProfile, program: Program) -> None:
+def validate_program(profile: ArmProfile, program: Program) -> None:
     """Raise ProgramEditError (WaypointError for a waypoint) for anything the profile forbids.
 
     This checks values and ranges only; the safety module checks collisions and moves.
@@ -280,7 +280,7 @@ def check_program(profile: ArmProfile, program: Program) -> None:
         why = _check_text(text, what)
         if why:
             raise ProgramEditError(why)
-    why = check_speed(profile, program.default_speed, "default speed")
+    why = speed_problem(profile, program.default_speed, "default speed")
     if why:
         raise ProgramEditError(why)
     if not program.waypoints:
@@ -288,7 +288,7 @@ def check_program(profile: ArmProfile, program: Program) -> None:
     if len(program.waypoints) > MAX_WAYPOINTS:
         raise ProgramEditError(f"{len(program.waypoints)} waypoints; at most {MAX_WAYPOINTS}")
     for number, wp in enumerate(program.waypoints, start=1):
-        check_waypoint(profile, wp, number)
+        validate_waypoint(profile, wp, number)
 
 
 def check_fits_memory(profile: ArmProfile, program: Program) -> None:
@@ -350,7 +350,7 @@ def program_from_dict(
     description = get(data, "description", str, "", "")
     made_for = get(data, "profile", str, "", profile.name)
     default_speed = get(data, "default_speed", int, "", profile.speed.default)
-    why = check_speed(profile, default_speed, "default speed")
+    why = speed_problem(profile, default_speed, "default speed")
     if why:
         raise fail("default_speed", why)
 
@@ -380,7 +380,7 @@ def program_from_dict(
         note = get(row, "note", str, where, "")
         wp = Waypoint(q, grip, speed, note)
         try:
-            check_waypoint(profile, wp, number)
+            validate_waypoint(profile, wp, number)
         except WaypointError as exc:
             raise fail(f"{where}.{exc.key}", str(exc)) from None
         waypoints.append(wp)
@@ -442,7 +442,7 @@ def save_program(program: Program, path: Path | str, profile: ArmProfile | None 
     With a profile, the program is checked first and nothing is written if it fails.
     """
     if profile is not None:
-        check_program(profile, program)
+        validate_program(profile, program)
     text = dumps_program(program)
     atomic_write_text(path, text)
     return text
@@ -531,7 +531,7 @@ class ProgramEditor:
     _listeners: list[Listener] = field(default_factory=list, repr=False)
 
     def __post_init__(self) -> None:
-        check_program(self.profile, self.program)
+        validate_program(self.profile, self.program)
         if self.path is not None:
             self.path = Path(self.path)
         if self._saved is None and self.path is not None:
@@ -594,7 +594,7 @@ class ProgramEditor:
         """Make ``after`` the program as one undoable edit; None when nothing changed."""
         if after == self.program:
             return None
-        check_program(self.profile, after)
+        validate_program(self.profile, after)
         change = Change(label, self.program, after, row, undo_row)
         self.program = after
         self._undo.append(change)
@@ -626,6 +626,11 @@ class ProgramEditor:
             self.path = Path(path)
         self._saved = self.program
         self._emit("saved", None)
+
+    def mark_unsaved(self) -> None:
+        """The program in memory is not what its file holds (e.g. work recovered from a journal
+        without the file to undo back to)."""
+        self._saved = None
 
     def save(self, path: Path | str | None = None) -> Path:
         """Atomically save to ``path`` (or the program's own file); returns where it went."""
