@@ -301,6 +301,34 @@ def check_fits_memory(profile: ArmProfile, program: Program) -> None:
         )
 
 
+@dataclass(frozen=True)
+class _Resolved:
+    """A waypoint as the safety check sees it: the program's default speed filled in, the
+    note as its name (so the report says "waypoint 3 (grip block A)")."""
+
+    q_deg: tuple[float, ...]
+    grip_mm: float
+    speed: int
+    name: str
+
+
+def safety_report(
+    profile: ArmProfile,
+    program: Program,
+    start_q_deg: Sequence[float] = HOME_Q_DEG,
+    start_grip_mm: float = HOME_GRIP_MM,
+):
+    """``tm_tui.core.safety.check_program`` on this program: every waypoint and every move,
+    from ``start_q_deg`` (home: where every run begins). Returns its ``ProgramReport``."""
+    from tm_tui.core.safety import check_program
+
+    rows = [
+        _Resolved(wp.q_deg, wp.grip_mm, program.speed_of(i), wp.note)
+        for i, wp in enumerate(program.waypoints)
+    ]
+    return check_program(profile, rows, tuple(start_q_deg), start_grip_mm)
+
+
 # --- files -------------------------------------------------------------------------------------
 
 

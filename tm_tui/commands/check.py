@@ -1,0 +1,84 @@
+"""``tm-tui check FILE``: is a waypoint program valid and safe for the arm?"""
+
+from __future__ import annotations
+
+import argparse
+
+from tm_tui.cli import EXIT_FAILED, EXIT_OK
+from tm_tui.commands.common import UsageError, fail_usage, print_json
+from tm_tui.commands.program_io import add_file_argument, load_checked
+
+ORDER = 30
+
+
+def add_parser(sub) -> argparse.ArgumentParser:
+    p = sub.add_parser(
+        "check",
+        help="check a waypoint program: values, joint ranges, collisions, memory",
+        description="Load a waypoint program and check every waypoint and every move between "
+        "them against the arm profile (joint ranges, speeds, collisions with the table and "
+        "the arm itself), and whether it fits the arm's memory. Exit code 1 when a check "
+        "fails, 2 for a bad file.",
+    )
+    add_file_argument(p)
+    p.add_argument("--json", action="store_true", help="machine-readable output")
+    return p
+
+
+def run(args: argparse.Namespace) -> int:
+    from tm_tui.core.plan import plan_moves, run_seconds
+    from tm_tui.core.program import pose_of
+    from tm_tui.core.teachmover import TeachMover
+
+    try:
+        checked = load_checked(args)
+    except UsageError as exc:
+        return fail_usage(str(exc))
+    profile, program, report = checked.profile, checked.program, checked.report
+    arm = TeachMover(profile)
+    seconds = run_seconds(plan_moves(profile, program))
+    n, cap = len(program.waypoints), profile.program_steps
+    fits = n <= cap
+    if args.json:
+        print_json(
+            {
+                "file": args.file,
+                "name": program.name,
+                "profile": program.profile,
+                "ok": bool(report.ok),
+                "waypoints": [
+                    {
+                        "number": i + 1,
+                        "kind": r.kind,
+                        "message": r.message,
+                        "pose": dict(
+                            zip(
+                                ("x_mm", "y_mm", "z_mm", "ground_pitch_deg", "tip_roll_deg"),
+                                pose_of(wp, arm),
+                                strict=True,
+                            )
+                        ),
+                        "speed": program.speed_of(i),
+                        "note": wp.note,
+                    }
+                    for i, (wp, r) in enumerate(
+                        zip(program.waypoints, report.waypoints, strict=True)
+                    )
+                ],
+                "segments": [{"kind": r.kind, "message": r.message} for r in report.segments],
+                "run_seconds": seconds,
+                "fits_memory": fits,
+                "memory_steps": cap,
+            }
+        )
+        return EXIT_OK if report.ok else EXIT_FAILED
+    print(f"{program.name}: {n} waypoints, {args.file}")
+    for line in report.lines():
+        print(line)
+    print(f"run time about {seconds:.1f} s (speed model of {profile.name})")
+    if fits:
+        print(f"fits the arm's memory: {n} of {cap} steps")
+    else:
+        print(f"too long for the arm's memory ({n} waypoints, {cap} steps): run it online")
+    print("ok: safe to run" if report.ok else "FAILED: fix the waypoints above before running")
+    return EXIT_OK if report.ok else EXIT_FAILED
