@@ -61,7 +61,7 @@ class SpeedClampWarning(UserWarning):
 # --- encoding ----------------------------------------------------------------------------------
 
 
-def _integer(value: object, what: str) -> int:
+def as_integer(value: object, what: str) -> int:
     """An exact integer (int or numpy integer); a float or a bool is refused, never rounded."""
     if isinstance(value, bool):
         raise CommandError(f"{what} must be an integer, got {value!r}")
@@ -92,7 +92,7 @@ def check_symbol(symbol: str) -> str:
 
 def clamp_speed(speed: object, speed_range: tuple[int, int] = DEFAULT_SPEED_RANGE) -> int:
     """The speed as an integer inside ``speed_range``; outside it, clamped with a warning."""
-    sp = _integer(speed, "the speed")
+    sp = as_integer(speed, "the speed")
     lo, hi = speed_range
     if not lo <= sp <= hi:
         clamped = min(max(sp, lo), hi)
@@ -117,7 +117,7 @@ def _line(symbol: str, word: str, args: Iterable[int] | str | None = None) -> by
 def _steps(values: Sequence[object], what: str) -> tuple[int, ...]:
     if len(values) != MOTORS:
         raise CommandError(f"{what} needs {MOTORS} motor counts, got {len(values)}")
-    out = tuple(_integer(v, f"{what} (motor {i + 1})") for i, v in enumerate(values))
+    out = tuple(as_integer(v, f"{what} (motor {i + 1})") for i, v in enumerate(values))
     for i, v in enumerate(out):
         if not INT16_MIN <= v <= INT16_MAX:
             raise StepRangeError(
@@ -138,7 +138,7 @@ def encode_step(
     """``@STEP sp,j1,j2,j3,j4,j5,j6[,out]\\r``: a relative move of all six motors, in half-steps."""
     args = [clamp_speed(speed, speed_range), *_steps(rel_steps, "@STEP")]
     if out is not None:
-        bits = _integer(out, "the output bits")
+        bits = as_integer(out, "the output bits")
         if not 0 <= bits <= OUTPUT_BITS_MAX:
             raise CommandError(f"the output bits must be 0..{OUTPUT_BITS_MAX}, got {bits}")
         args.append(bits)
@@ -188,7 +188,7 @@ def encode_arm(new_symbol: str, symbol: str = "@") -> bytes:
 
 def encode_delay(n: int, symbol: str = "@") -> bytes:
     """``@DELAY n\\r``: a delay between the characters the arm transmits."""
-    value = _integer(n, "the delay")
+    value = as_integer(n, "the delay")
     if not 0 <= value <= DELAY_MAX:
         raise CommandError(f"the delay must be 0..{DELAY_MAX}, got {value}")
     return _line(symbol, DELAY, [value])
@@ -226,13 +226,13 @@ class QWriteRecord:
     opcode: int = OPCODE_MOVE
 
     def __post_init__(self) -> None:
-        step = _integer(self.step, "the step number")
+        step = as_integer(self.step, "the step number")
         if not 1 <= step <= WORD_MAX:
             raise CommandError(f"a program step number starts at 1, got {step}")
-        speed = _integer(self.speed, "the speed")
+        speed = as_integer(self.speed, "the speed")
         if not 0 <= speed <= 255:
             raise CommandError(f"a stored speed must be 0..255, got {speed}")
-        opcode = _integer(self.opcode, "the opcode")
+        opcode = as_integer(self.opcode, "the opcode")
         if not 0 <= opcode <= 255:
             raise CommandError(f"an opcode is one byte (0..255), got {opcode}")
         positions = _steps(tuple(self.positions), f"program step {step}")
@@ -263,7 +263,7 @@ class QWriteRecord:
     def check_words(words: Sequence[object]) -> tuple[int, ...]:
         if len(words) != 8:
             raise CommandError(f"a @QWRITE record has 8 words, got {len(words)}")
-        out = tuple(_integer(w, f"@QWRITE word {i + 1}") for i, w in enumerate(words))
+        out = tuple(as_integer(w, f"@QWRITE word {i + 1}") for i, w in enumerate(words))
         for i, w in enumerate(out):
             if not 0 <= w <= WORD_MAX:
                 raise CommandError(f"@QWRITE word {i + 1} must be 0..{WORD_MAX}, got {w}")

@@ -1,0 +1,138 @@
+"""``tm-tui emulate``: run a virtual TeachMover on a new pseudo-terminal (or a TCP port).
+
+The first line of stdout is the device path (or ``socket://`` URL) to open; any serial terminal
+or program can drive it, tm-tui included (``tm-tui --port PATH``). Ctrl-C stops it cleanly.
+"""
+
+from __future__ import annotations
+
+import argparse
+import signal
+import sys
+import threading
+import time
+
+from tm_tui.cli import EXIT_FAILED, EXIT_OK
+from tm_tui.commands.common import UsageError, fail_usage, load_profile_arg
+
+ORDER = 40
+
+
+def _positive(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
+    if not value > 0:
+        raise argparse.ArgumentTypeError(f"must be positive, got {text}")
+    return value
+
+
+def _port(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a TCP port number, got {text!r}") from None
+    if not 0 <= value <= 65535:
+        raise argparse.ArgumentTypeError(f"a TCP port is 0..65535, got {value}")
+    return value
+
+
+def add_parser(sub) -> argparse.ArgumentParser:
+    p = sub.add_parser(
+        "emulate",
+        help="run a virtual TeachMover on a pseudo-terminal (prints its device path)",
+        description="Run a virtual TeachMover that answers the arm's serial protocol on a new "
+        "pseudo-terminal. The first line printed is the device to open (with picocom, "
+        "pyserial's miniterm, tm-tui --port, or your own program). Ctrl-C stops it.",
+    )
+    p.add_argument("--link", metavar="PATH", help="also make a symlink PATH to the device")
+    p.add_argument(
+        "--tcp",
+        metavar="PORT",
+        type=_port,
+        help="listen on 127.0.0.1:PORT instead of a pty (open socket://127.0.0.1:PORT)",
+    )
+    p.add_argument(
+        "--speedup",
+        metavar="N",
+        type=_positive,
+        default=1.0,
+        help="move N times faster than the real arm (demos, tests)",
+    )
+    p.add_argument(
+        "--line-rate",
+        action="store_true",
+        help="pace input and output at the baud rate, as a real serial line would",
+    )
+    p.add_argument("--baud", type=int, metavar="N", help="baud for --line-rate (default: 9600)")
+    p.add_argument(
+        "--object-width",
+        metavar="MM",
+        type=float,
+        help="an object of this width between the fingers (@CLOSE grips it)",
+    )
+    p.add_argument("--quiet", action="store_true", help="do not log commands to stderr")
+    return p
+
+
+def run(args: argparse.Namespace) -> int:
+    from tm_tui.emulator import start_virtual_arm
+
+    try:
+        profile = load_profile_arg(args)
+    except UsageError as exc:
+        return fail_usage(str(exc))
+    if args.tcp is not None and args.link:
+        return fail_usage("--link makes a symlink to a pty; it cannot be used with --tcp")
+    if args.baud is not None and args.baud <= 0:
+        return fail_usage(f"--baud must be positive, got {args.baud}")
+
+    def log_event(kind: str, data: bytes) -> None:
+        stamp = time.strftime("%H:%M:%S") + f".{int(time.time() * 1000) % 1000:03d}"
+        arrow = {"rx": "<-", "tx": "->"}.get(kind, "--")
+        text = repr(data)[2:-1] if kind != "note" else data.decode("utf-8", "replace")
+        print(f"{stamp} {arrow} {text}", file=sys.stderr, flush=True)
+
+    try:
+        server = start_virtual_arm(
+            profile,
+            speedup=args.speedup,
+            line_rate=args.line_rate,
+            baud=args.baud,
+            link=args.link,
+            tcp_port=args.tcp,
+            object_width_mm=args.object_width,
+            on_event=None if args.quiet else log_event,
+        )
+    except FileExistsError as exc:
+        return fail_usage(str(exc))
+    except OSError as exc:
+        print(f"tm-tui: cannot start the virtual arm: {exc}", file=sys.stderr)
+        return EXIT_FAILED
+    print(server.port, flush=True)
+    where = f" (also {args.link})" if args.link else ""
+    baud = args.baud or profile.serial.baud
+    print(
+        f"virtual {profile.name} on {server.port}{where}: {baud} baud 8N1, command symbol "
+        f"{server.arm.symbol!r}, memory {profile.program_steps} steps, speedup {args.speedup:g}"
+        f"{', line rate' if args.line_rate else ''}. Ctrl-C stops it.",
+        file=sys.stderr,
+        flush=True,
+    )
+    stop = threading.Event()
+    previous = {}
+    for name in ("SIGTERM", "SIGHUP"):
+        sig = getattr(signal, name, None)
+        if sig is not None:
+            previous[sig] = signal.signal(sig, lambda *_: stop.set())
+    try:
+        stop.wait()  # blocks without polling; Ctrl-C interrupts it
+    except KeyboardInterrupt:
+        pass
+    finally:
+        server.close()
+        for sig, handler in previous.items():
+            signal.signal(sig, handler)
+    print("virtual arm stopped", file=sys.stderr)
+    return EXIT_OK
