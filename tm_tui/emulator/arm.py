@@ -334,11 +334,11 @@ class VirtualTeachMover:
             else:
                 fraction = plan.fraction
             stopped = True
-            if plan.then is not None:
-                plan.then()
         elif self.realtime and seconds > 0 and self._interrupt.wait(seconds):
             fraction, stopped = (time.monotonic() - motion.t0) / seconds, True
         with self._lock:
             self._counters = motion.at(fraction) if stopped else target
             self._motion = None
+        if plan is not None and plan.then is not None:
+            plan.then()  # after the counters settle: whoever notices sees where it stopped
         return not stopped

@@ -77,7 +77,7 @@ class Timing:
     margin_s: float = 1.0  # on top of every estimate: latency, a slow adapter, the arm's CPU
     move_factor: float = 1.5  # the speed model is an estimate; a real arm may be slower
     time_scale: float = 1.0
-    dump_idle_s: float = 0.3  # silence that ends a @QDUMP of unknown length
+    dump_idle_s: float = 0.15  # silence that ends a @QDUMP of unknown length
     dump_quiet_s: float = 0.05  # after the expected @QDUMP lines: silence meaning "no more"
 
 
