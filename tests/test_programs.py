@@ -40,3 +40,26 @@ def test_every_shipped_file_is_covered():
     known = {"profiles", "dh", "waypoints"}
     for sub in PROGRAMS.iterdir():
         assert sub.name in known, f"programs/{sub.name} has no loading test"
+
+
+def test_installed_package_carries_its_builtin_defaults(tmp_path):
+    """After `pip install .` (not editable) the built-in profile and tables still load.
+
+    Runs from an empty folder so the checkout is not on sys.path; skipped where the package is
+    not installed (a development venv), which CI's Quick start line always installs.
+    """
+    import subprocess
+    import sys
+
+    code = (
+        "import tm_tui, sys; from tm_tui.core.arm import default_profile; "
+        "print(tm_tui.__file__); print(default_profile().name)"
+    )
+    proc = subprocess.run(
+        [sys.executable, "-c", code], cwd=tmp_path, capture_output=True, text=True
+    )
+    if proc.returncode != 0 and "No module named 'tm_tui'" in proc.stderr:
+        pytest.skip("tm_tui is not installed in this interpreter")
+    assert proc.returncode == 0, proc.stderr
+    where, name = proc.stdout.split("\n")[:2]
+    assert "site-packages" in where and name == "Microbot TeachMover"
