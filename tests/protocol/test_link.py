@@ -160,3 +160,20 @@ def test_nothing_listening_is_port_not_found():
 def test_an_echoing_port_is_a_protocol_error():
     with Link.open("loop://") as lk, pytest.raises(ProtocolError, match="looks like a command"):
         lk.transact(encode_read(), expect_lines=2, timeout=1)
+
+
+def test_busy_both_ways_with_other_serial_programs(server):
+    import serial
+
+    # Another program holding the port with flock (picocom, pyserial's exclusive mode) ...
+    other = serial.Serial(server.port, 9600, exclusive=True)
+    with pytest.raises(PortBusyError, match=server.port):
+        Link.open(server.port)
+    other.close()
+    # ... and while tm-tui holds it, even a program that does not lock cannot open it
+    # (TIOCEXCL; root is exempt from it, so this part needs an ordinary user).
+    with Link.open(server.port):
+        if os.geteuid() != 0:
+            with pytest.raises(serial.SerialException, match="busy"):
+                serial.Serial(server.port, 9600)
+    serial.Serial(server.port, 9600).close()  # released on close

@@ -34,6 +34,7 @@ log = logging.getLogger(__name__)
 
 MAX_LINE = 512  # a line longer than this without a CR is noise; the arm's buffer is small
 BITS_PER_CHAR = 10
+HISTORY_MAX = 20000
 
 
 @dataclass
@@ -65,7 +66,7 @@ class VirtualArmServer:
         self.arm = arm
         self.baud = int(baud or arm.profile.serial.baud)
         self.line_rate = line_rate
-        self.history: list[bytes] = []  # every line received, as received (with its CR)
+        self.history: list[bytes] = []  # lines received (with their CR), the latest 10000+
         self.on_event = on_event  # ("rx" | "tx" | "note", bytes) from the server thread
         self._faults: deque[_Fault] = deque()
         self._closing = threading.Event()
@@ -364,6 +365,8 @@ class VirtualArmServer:
 
     def _handle(self, line: bytes) -> None:
         self.history.append(line)
+        if len(self.history) > HISTORY_MAX:  # a long in-app session: keep the recent half
+            del self.history[: HISTORY_MAX // 2]
         reply = self.arm.command(line)
         if reply is None or self._closing.is_set() or self._unplugged:
             return

@@ -293,7 +293,10 @@ class Link:
                     self._check(raw, first=not lines, ok=ok, command=command, rest=after)
                     lines.append(raw)
             if then_quiet is not None:
+                # Its own bound (another ``timeout``): lines still streaming in at the deadline
+                # are part of the reply, not stale bytes for the next command.
                 quiet_deadline = time.monotonic() + then_quiet
+                deadline = time.monotonic() + timeout
                 while True:
                     chunk = self._read_some(min(quiet_deadline, deadline))
                     if not chunk:

@@ -43,7 +43,7 @@ READ_BYTES = 2 + 7 * 7
 DUMP_LINE_BYTES = 8 * 6
 
 
-class Waypoint(Protocol):
+class WaypointLike(Protocol):
     """Anything with these attributes is a waypoint (the program helper's dataclass fits)."""
 
     @property
@@ -280,7 +280,7 @@ class ArmOperations:
 
     def run_sequence(
         self,
-        waypoints: Sequence[Waypoint],
+        waypoints: Sequence[WaypointLike],
         speed: int | None = None,
         progress: Progress | None = None,
         cancel: threading.Event | None = None,
@@ -331,7 +331,7 @@ class ArmOperations:
     # --- program memory --------------------------------------------------------------------
 
     def program_records(
-        self, waypoints: Sequence[Waypoint], speed: int | None = None
+        self, waypoints: Sequence[WaypointLike], speed: int | None = None
     ) -> list[QWriteRecord]:
         """The @QWRITE records for a program (step numbers from 1, absolute positions)."""
         wps = list(waypoints)
@@ -355,7 +355,7 @@ class ArmOperations:
 
     def download(
         self,
-        waypoints: Sequence[Waypoint],
+        waypoints: Sequence[WaypointLike],
         speed: int | None = None,
         *,
         progress: Progress | None = None,
@@ -502,6 +502,6 @@ __all__ = [
     "MoveCheck",
     "SequenceResult",
     "Timing",
-    "Waypoint",
+    "WaypointLike",
     "compare_programs",
 ]
