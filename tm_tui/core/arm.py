@@ -87,17 +87,25 @@ class SerialSettings:
 
 @dataclass(frozen=True)
 class CollisionModel:
-    """Dimensions of the geometric model the safety checks use (mm)."""
+    """Dimensions of the geometric model the safety checks use (mm); see ``core/safety.py``.
+
+    The arm is modelled as capsules (segments with a radius) around its centre lines: upper arm
+    (shoulder to elbow), forearm (elbow to wrist), wrist (the wrist housing and gripper body, from
+    the pitch axis to the finger roots) and two fingers (the last ``finger_length_mm`` of
+    ``wrist_to_tip_mm``, spread apart by the grip opening). The base is a cylinder around the
+    trunk axis standing on the table plane. No maker's drawing is available: the defaults are
+    estimates (see the comments in ``teachmover.toml``) for a lab to tune.
+    """
 
     table_z_mm: float = 0.0
     table_margin_mm: float = 5.0
-    base_radius_mm: float = 70.0
-    base_top_mm: float = 120.0
-    upper_arm_radius_mm: float = 22.0
-    forearm_radius_mm: float = 20.0
-    wrist_radius_mm: float = 18.0
+    base_radius_mm: float = 76.2
+    base_top_mm: float = 177.8
+    upper_arm_radius_mm: float = 19.0
+    forearm_radius_mm: float = 19.0
+    wrist_radius_mm: float = 22.0
     finger_length_mm: float = 45.0
-    finger_radius_mm: float = 7.0
+    finger_radius_mm: float = 6.0
     path_step_mm: float = 3.0
 
 
@@ -223,8 +231,7 @@ def profile_from_dict(
         raise fail("memory.program_steps", "must be at least 1")
 
     collision = _section(CollisionModel, data.get("collision", {}), "collision", fail)
-    if collision.path_step_mm <= 0:
-        raise fail("collision.path_step_mm", "must be positive")
+    _check_collision(collision, geometry, fail)
 
     known = {
         "format",
@@ -244,6 +251,40 @@ def profile_from_dict(
     return ArmProfile(
         name, geometry, tuple(joints), grip, speed, serial, steps, collision, source=str(path)
     )
+
+
+def _check_collision(c: CollisionModel, geometry: Geometry, fail) -> None:
+    """The collision model must describe a body the checks can reason about."""
+    for key in ("path_step_mm", "base_radius_mm", "finger_length_mm"):
+        if not getattr(c, key) > 0:
+            raise fail(f"collision.{key}", f"must be positive, got {getattr(c, key)}")
+    for key in (
+        "table_margin_mm",
+        "upper_arm_radius_mm",
+        "forearm_radius_mm",
+        "wrist_radius_mm",
+        "finger_radius_mm",
+    ):
+        if not getattr(c, key) >= 0:
+            raise fail(f"collision.{key}", f"must be zero or more, got {getattr(c, key)}")
+    if not c.base_top_mm > c.table_z_mm:
+        raise fail(
+            "collision.base_top_mm",
+            f"the base column's top ({c.base_top_mm:g} mm) must lie above the table "
+            f"({c.table_z_mm:g} mm)",
+        )
+    if not c.finger_length_mm < geometry.wrist_to_tip_mm:
+        raise fail(
+            "collision.finger_length_mm",
+            f"the fingers ({c.finger_length_mm:g} mm) must be shorter than "
+            f"geometry.wrist_to_tip_mm ({geometry.wrist_to_tip_mm:g} mm)",
+        )
+    if not c.finger_length_mm > 2 * c.finger_radius_mm:
+        raise fail(
+            "collision.finger_length_mm",
+            f"a finger {c.finger_length_mm:g} mm long cannot be "
+            f"{2 * c.finger_radius_mm:g} mm thick (twice finger_radius_mm)",
+        )
 
 
 def load_profile(path: Path | str) -> ArmProfile:
