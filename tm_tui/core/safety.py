@@ -803,6 +803,7 @@ def _sweep(m: _Model, S0: np.ndarray, S1: np.ndarray, n: int, from_actual: bool)
     profile = m.profile
     dS = S1 - S0
     floor: np.ndarray | None = None
+    d0 = np.zeros(N_PAIRS)
     best = (math.inf, 0, 0, None)  # smallest clearance seen: value, pair, sample, all pairs
     for start in range(0, n, CHUNK):
         idx = np.arange(start, min(n, start + CHUNK))
@@ -820,25 +821,23 @@ def _sweep(m: _Model, S0: np.ndarray, S1: np.ndarray, n: int, from_actual: bool)
         hit = bad.any(axis=0)
         if hit.any():
             j = int(np.argmax(hit))
-            return _collision_along(m, S0, dS, n, idx[j], D[:, j:], bad[:, j:], floor)
+            return _collision_along(m, S0, dS, n, idx[j], D[:, j:], bad[:, j:], floor, d0)
         k = np.unravel_index(int(np.argmin(D)), D.shape)
         if D[k] < best[0]:
             best = (float(D[k]), int(k[0]), int(idx[k[1]]), D[:, k[1]])
     value, pair, sample, at = best
     q, g = _pose_at(profile, S0, dS, sample / (n - 1) if n > 1 else 0.0)
-    escape = ""
     if floor is not None and (floor < 0).any():
         i = int(np.argmin(floor))
-        part, other = PAIRS[i]
-        zone = {TABLE: "table margin", BASE: "base column"}.get(other, other)
-        escape = (
-            f" (the {part} starts {_mm(-(float(floor[i]) + 1e-6))} mm into the {zone}; "
-            "this move does not take it deeper)"
+        message = f"safe: {_already(i, floor, d0)}, and this move does not take it deeper"
+    else:
+        message = (
+            f"safe: {_mm(value)} mm between the {_who(pair, at)} and the {PAIRS[pair][1]} "
+            "at the closest"
         )
     return SafetyResult(
         "ok",
-        f"safe: {_mm(value)} mm between the {_who(pair, at)} and the {PAIRS[pair][1]} "
-        f"at the closest{escape}",
+        message,
         q_deg=q,
         grip_mm=g,
         clearance_mm=value,
@@ -847,12 +846,20 @@ def _sweep(m: _Model, S0: np.ndarray, S1: np.ndarray, n: int, from_actual: bool)
     )
 
 
+def _already(i: int, floor: np.ndarray, d0: np.ndarray) -> str:
+    """How far pair i already is into its obstacle where the arm stands ("the fingers start...")."""
+    zone = {TABLE: "table margin", BASE: "base column"}.get(PAIRS[i][1], PAIRS[i][1])
+    return f"the {_who(i, d0)} start{'s' * (_who(i, d0) != 'fingers')} " + (
+        f"{_mm(-(float(floor[i]) + 1e-6))} mm into the {zone}"
+    )
+
+
 def _pose_at(profile: ArmProfile, S0, dS, t: float) -> tuple[tuple[float, ...], float]:
     Q, G = joints_from_steps_batch(profile, (S0 + t * dS)[None, :])
     return tuple(float(v) for v in Q[0]), float(G[0])
 
 
-def _collision_along(m, S0, dS, n, first, D, bad, floor) -> SafetyResult:
+def _collision_along(m, S0, dS, n, first, D, bad, floor, d0) -> SafetyResult:
     """Describe the first collision of a sweep; D and bad start at its first colliding sample."""
     over = np.where(bad, floor[:, None] - D, -np.inf)  # how far past its allowed floor
     pair = int(np.argmax(over[:, 0]))
@@ -875,13 +882,12 @@ def _collision_along(m, S0, dS, n, first, D, bad, floor) -> SafetyResult:
                 lo = mid
         t_hit = hi
     q, g = _pose_at(m.profile, S0, dS, t_hit)
-    text = _collision_text(m, PAIRS[pair], deepest, _who(pair, D[:, j_deep]))
+    text = _collision_text(m, PAIRS[pair], deepest, _who(pair, D[:, j_deep])) + _where(t_hit)
     if floor[pair] < 0:
-        start = _mm(-(float(floor[pair]) + 1e-6))
-        text += f" (it starts {start} mm in; a move from there may only lessen that)"
+        text += f"; {_already(pair, floor, d0)}, and a move from there may only lessen that"
     return SafetyResult(
         "collision",
-        text + _where(t_hit),
+        text,
         parts=PAIRS[pair],
         fraction=t_hit,
         q_deg=q,
