@@ -205,8 +205,13 @@ def test_a_safe_program_passes_every_waypoint_and_move():
     assert report.ok and report and len(report.waypoints) == len(report.segments) == 4
     lines = report.lines()
     assert len(lines) == 8
-    assert lines[0].startswith("move home -> 1: ok, ") and " s, " in lines[0]
-    assert lines[1].startswith("waypoint 1 (above): ok, ") and "mm clear" in lines[1]
+    assert lines[0].startswith("move home -> 1: ok, ") and " s: " in lines[0]
+    assert lines[0].endswith(" at the closest")
+    near = report.waypoints[0]
+    assert lines[1] == (
+        f"waypoint 1 (above): ok: {near.clearance_mm:.0f} mm between the fingers and the "
+        f"{near.closest[1]}"
+    )
     assert all(": ok" in line for line in lines)
     assert report.summary == "4 waypoints, 4 moves: all safe"
 
@@ -253,7 +258,17 @@ def test_a_program_reports_each_problem_where_it_is():
 def test_a_program_can_start_elsewhere_and_estimates_move_times():
     start = (-90.0, 0.0, 0.0, 0.0, 0.0)
     report = check_program(P, [wp(HOME, speed=240)], start_q_deg=start)
-    assert report.ok and report.lines()[0].startswith("move start -> 1: ok, 3.5 s")
+    assert report.ok and report.lines()[0].startswith("move start -> 1: ok, 3.5 s: ")
     # 90 deg of trunk at 19.64 half-steps/deg is 1768 half-steps, at 500 half-steps/s
     assert report.seconds[0] == pytest.approx(1768 / P.speed.half_steps_per_second(240))
     assert check_program(P, []).ok and check_program(P, []).lines() == []
+
+
+def test_the_bench_suite_runs_its_cases_as_described():
+    from tm_tui.bench import safety as bench
+
+    figures = bench.run(quick=True)
+    targets = {f.name.split(" (")[0].split(",")[0]: f.target for f in figures}
+    assert targets["pose check"] == 50 and targets["worst-case segment"] == 2
+    assert targets["50-waypoint program"] == 100
+    assert all(f.value > 0 for f in figures)

@@ -215,11 +215,7 @@ class ProgramReport:
 
 def _verdict(result: SafetyResult, extra: str) -> str:
     if result:
-        near = ""
-        if result.clearance_mm is not None and result.closest is not None:
-            a, b = result.closest
-            near = f", {_mm(result.clearance_mm)} mm clear ({a} to {b})"
-        return f"ok{extra}{near}"
+        return f"ok{extra}: {result.message.removeprefix('safe: ')}"
     head = "OUT OF RANGE" if result.kind == "limit" else "COLLISION"
     return f"{head}: {result.message}"
 
