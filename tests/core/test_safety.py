@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 
 from tm_tui.core.arm import default_profile, load_profile
-from tm_tui.core.errors import CollisionError, JointLimitError, ProfileError
+from tm_tui.core.errors import CollisionError, JointLimitError, ProfileError, StepRangeError
 from tm_tui.core.safety import (
     PAIRS,
     check_pose,
@@ -397,3 +397,17 @@ def test_bad_collision_dimensions_are_refused(tmp_path, old, new, key, why):
         load_profile(f)
     assert info.value.key == f"collision.{key}" and why in str(info.value)
     assert info.value.line is not None
+
+
+def test_a_pose_whose_counts_do_not_fit_16_bits_is_out_of_range():
+    # a lab's geared-down roll: 100 half-steps per degree on motor 5 (-k5 (q234 - q5))
+    joints = tuple(replace(j, steps_per_deg=100.0) if j.name == "roll" else j for j in P.joints)
+    geared = replace(P, joints=joints)
+    assert check_pose(geared, (0, 0, 0, 0, 300), 0)
+    r = check_pose(geared, (0, 0, 0, 0, 340), 0)
+    assert r.kind == "limit" and r.reason == "step_range"
+    assert r.message == (
+        "the wrist right motor would need 34000 half-steps; a counter holds -32768..32767"
+    )
+    with pytest.raises(StepRangeError):
+        r.raise_if_unsafe()

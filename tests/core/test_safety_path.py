@@ -250,7 +250,10 @@ def test_a_program_reports_each_problem_where_it_is():
         ("waypoint", 2),
         ("move", 3),
     ]
-    assert report.summary.startswith("4 waypoints, 4 moves: 6 problems: move 1 (collision)")
+    assert report.summary == (
+        "4 waypoints, 4 moves: 6 problems: move home -> 1 (collision), move 1 -> 2 (limit), "
+        "waypoint 2 (limit), move 2 -> 3 (limit) and 2 more"
+    )
     with pytest.raises(JointLimitError):
         report.segments[2].raise_if_unsafe()
 

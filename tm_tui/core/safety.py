@@ -30,9 +30,10 @@ base column the column's top rim counts as square-edged, which errs on the safe 
 
 Along a path: the motors move together, linearly in half-step space, so a move is sampled in
 step space densely enough that no point of the model moves more than ``path_step_mm`` between
-samples (a collision shallower than about half that, entirely between two samples, can be
-missed; the table margin and radii are larger). The first colliding sample is then refined by
-bisection, so ``fraction`` and the pose are where contact begins.
+samples. A graze that begins and ends between two samples can be missed only if it is
+shallower than half of that against the table or base (a whole ``path_step_mm`` between two
+moving parts); the table margin and the radii are larger. The first colliding sample is then
+refined by bisection, so ``fraction`` and the pose are where contact begins.
 
 Angles are degrees and the grip millimetres at this module's boundary (as in waypoint programs and
 ``core/steps.py``); ``check_pose_rad`` takes radians like ``TeachMover``.
@@ -104,8 +105,10 @@ class SafetyResult:
     "collision" (the red X). ``message`` says what and where in words a student can act on.
     ``parts`` names the colliding pair (part, obstacle), or the joint for a limit. ``fraction``
     (0..1 along a move, None for a pose), ``q_deg`` and ``grip_mm`` locate where it happens (for
-    a move: where contact begins). ``depth_mm`` is the deepest the move would go into it.
-    ``clearance_mm`` and ``closest`` tell how near the safest-looking pose came (for "ok" too).
+    a move: where contact begins; for a safe move: its closest approach). ``depth_mm`` is the
+    deepest the pose or move would go into it. ``clearance_mm`` is the smallest clearance over
+    every tested pair (negative: a depth) and ``closest`` its pair, for safe results too.
+    ``samples`` is how many poses of a move were checked.
     """
 
     kind: str
@@ -207,7 +210,8 @@ class ProgramReport:
         if not bad:
             return f"{head}: all safe"
         where = ", ".join(
-            f"{what} {self._label(i).split(' ')[0]} ({r.kind})" for what, i, r in bad[:4]
+            f"{self._move_label(i) if what == 'move' else 'waypoint ' + self._label(i)} ({r.kind})"
+            for what, i, r in bad[:4]
         )
         more = f" and {len(bad) - 4} more" if len(bad) > 4 else ""
         return f"{head}: {len(bad)} problem{'s' * (len(bad) != 1)}: {where}{more}"
