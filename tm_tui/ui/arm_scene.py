@@ -125,6 +125,17 @@ def base_primitives(
         items.append(
             Polyline(np.vstack((p + [0, 0, table], p + [0, 0, top])), BASE_STYLE, 1, only=ISO)
         )
+    # the world axes in 3D, so a turned view stays readable
+    corner = np.array([-REACH_BOX / 2, -REACH_BOX, table])
+    frame = np.eye(4)
+    frame[:3, 3] = corner
+    items.append(Triad(frame, 90.0, priority=0, only=ISO))
+    for name, axis, st in (
+        ("x", (1, 0, 0), "red"),
+        ("y", (0, 1, 0), "green"),
+        ("z", (0, 0, 1), "blue"),
+    ):
+        items.append(Label(corner + 110 * np.array(axis), name, st, 0, 0, only=ISO))
     # the table: a line in the side views, a square outline in 3D
     far = 2000.0
     items.append(
@@ -211,3 +222,71 @@ def build_arm_scene(
 
 def plane_label(text: str, xyz: Sequence[float], style: str | None = None) -> Label:
     return Label(xyz, text, style)
+
+
+# --- the gauges (the report's Pitch and Roll-and-Grip viewports) ------------------------------
+# Drawn in a unit square through the "front" projection (u = x, v = z); the gauges' own clicks
+# come back in the same units.
+
+GAUGE_BOUNDS = (-1.3, 1.3, -1.15, 1.15)
+GRIP_INNER = 0.12  # gauge radius of closed fingers
+GRIP_SPAN = 0.8  # gauge radius added by a fully open gripper
+
+
+def _g(points) -> np.ndarray:
+    p = np.asarray(points, dtype=float).reshape(-1, 2)
+    return np.column_stack((p[:, 0], np.zeros(len(p)), p[:, 1]))
+
+
+def _ring(n: int = 40) -> np.ndarray:
+    t = np.linspace(0, 2 * math.pi, n + 1)
+    return _g(np.column_stack((np.cos(t), np.sin(t))))
+
+
+def pitch_gauge_scene(pitch_deg: float, style: str = "green") -> Scene:
+    """The hand seen from the side: its angle to the ground (the table line)."""
+    a = math.radians(pitch_deg)
+    d = np.array([math.cos(a), math.sin(a)])
+    n = np.array([-d[1], d[0]])
+    wrist = -0.55 * d
+    palm = 0.25 * d
+    items: list[Primitive] = [
+        Polyline(_ring(), TABLE_STYLE, 0),
+        Polyline(_g([[-1.25, 0], [1.25, 0]]), TABLE_STYLE, 0),
+        Polyline(_g([wrist, palm]), LINK_STYLE, 3),
+        Polyline(_g([palm + 0.22 * n, palm - 0.22 * n]), HAND_STYLE, 4),
+        Polyline(_g([palm + 0.22 * n, 0.95 * d + 0.22 * n]), HAND_STYLE, 4),
+        Polyline(_g([palm - 0.22 * n, 0.95 * d - 0.22 * n]), HAND_STYLE, 4),
+        Marker(_g([d])[0], "dot", 1.5, style, 6),
+    ]
+    return Scene.of(items)
+
+
+def roll_grip_scene(roll_deg: float, grip_mm: float, max_grip_mm: float) -> Scene:
+    """The hand seen along its axis: the fingers' roll and how far apart they are."""
+    a = math.radians(roll_deg)
+    s = np.array([math.cos(a), math.sin(a)])  # the direction the fingers part
+    n = np.array([-s[1], s[0]])
+    r = GRIP_INNER + GRIP_SPAN * (grip_mm / max_grip_mm if max_grip_mm > 0 else 0.0)
+    items: list[Primitive] = [Polyline(_ring(), TABLE_STYLE, 0)]
+    for side in (-1.0, 1.0):
+        c = side * r * s
+        items.append(Polyline(_g([c + 0.35 * n, c - 0.35 * n]), HAND_STYLE, 4))
+    items.append(Marker(_g([r * s])[0], "dot", 1.5, "green", 6))
+    items.append(Polyline(_g([[0, 0], 0.1 * n]), TABLE_STYLE, 1))  # "up" of the hand
+    return Scene.of(items)
+
+
+def roll_grip_from_click(
+    u: float, v: float, roll_deg: float, max_grip_mm: float
+) -> tuple[float, float]:
+    """A click in the roll-and-grip gauge: (roll deg, grip mm). The fingers are symmetric, so
+    the roll is the click's angle or its opposite, whichever is nearer the current roll."""
+    angle = math.degrees(math.atan2(v, u))
+    best = min((angle + k * 180.0 for k in range(-3, 4)), key=lambda r: abs(r - roll_deg))
+    grip = (math.hypot(u, v) - GRIP_INNER) / GRIP_SPAN * max_grip_mm
+    return best, max(0.0, min(max_grip_mm, grip))
+
+
+def pitch_from_click(u: float, v: float) -> float:
+    return math.degrees(math.atan2(v, u))
