@@ -177,6 +177,14 @@ class BrailleCanvas:
         nothing; segments entirely outside are dropped."""
         if seg.shape[0] == 0:
             return seg
+        xs, ys = seg[:, 0::2], seg[:, 1::2]
+        if (
+            xs.min() >= -0.5
+            and ys.min() >= -0.5
+            and xs.max() <= self.dot_width - 0.5
+            and ys.max() <= self.dot_height - 0.5
+        ):
+            return seg  # the usual case: everything inside, nothing to clip
         lo = np.array([-0.5, -0.5])
         hi = np.array([self.dot_width - 0.5, self.dot_height - 0.5])
         p0, d = seg[:, :2], seg[:, 2:] - seg[:, :2]

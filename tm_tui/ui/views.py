@@ -19,6 +19,7 @@ from __future__ import annotations
 import math
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field, replace
+from functools import cache
 from typing import Literal
 
 import numpy as np
@@ -28,7 +29,7 @@ from textual.message import Message
 from textual.strip import Strip
 from textual.widget import Widget
 
-from tm_tui.ui.canvas import BrailleCanvas, circle_points, cross, plus
+from tm_tui.ui.canvas import BrailleCanvas, circle_points
 
 ViewKind = Literal["top", "front", "lateral", "iso"]
 VIEW_KINDS: tuple[ViewKind, ...] = ("lateral", "front", "top", "iso")
@@ -336,7 +337,10 @@ class ProjectedView(Widget):
         tf = self.transform if (width, height) == tuple(self.size) else None
         tf = tf or ViewTransform(width, height, self._bounds)
         render_scene(canvas, self._scene, self._projection, tf, ticks=self.ticks)
-        canvas.text(0, 0, self.title[:width], "bold")
+        title = self.title
+        if self.ascii:  # a terminal without braille may lack the degree sign too
+            title = title.replace("°", "").encode("ascii", "replace").decode()
+        canvas.text(0, 0, title[:width], "bold")
         return canvas
 
     # --- mouse ---------------------------------------------------------------------------------
@@ -378,6 +382,50 @@ TICK_STYLE = "bright_black"
 _DOT = ord(".")
 
 
+class _DrawBatch:
+    """Segments and dots grouped by (priority, style): one canvas call per group, drawn in
+    priority order (the numpy cost is per call, so a scene of 60 primitives costs ~10 calls)."""
+
+    def __init__(self) -> None:
+        self.segs: dict[tuple[int, str | None], list[np.ndarray]] = {}
+        self.dots: dict[tuple[int, str | None], list[np.ndarray]] = {}
+
+    def seg(self, priority: int, style: str | None, a: np.ndarray, b: np.ndarray) -> None:
+        self.segs.setdefault((priority, style), []).append(np.hstack((a, b)))
+
+    def dot(self, priority: int, style: str | None, xy: np.ndarray) -> None:
+        self.dots.setdefault((priority, style), []).append(xy)
+
+    def polyline(self, priority: int, style: str | None, xy: np.ndarray, closed: bool) -> None:
+        if closed and len(xy) > 2:
+            xy = np.vstack((xy, xy[:1]))
+        if len(xy) == 1:
+            self.dot(priority, style, xy)
+            return
+        a, b = xy[:-1], xy[1:]
+        ok = ~(np.isnan(a).any(axis=1) | np.isnan(b).any(axis=1))
+        self.seg(priority, style, a[ok], b[ok])
+
+    def draw(self, canvas: BrailleCanvas) -> None:
+        keys = sorted(set(self.segs) | set(self.dots), key=lambda k: k[0])
+        for key in keys:
+            priority, style = key
+            if key in self.segs:
+                seg = np.vstack(self.segs[key])
+                canvas.lines(seg[:, 0], seg[:, 1], seg[:, 2], seg[:, 3], style, priority)
+            if key in self.dots:
+                xy = np.vstack(self.dots[key])
+                canvas.points(xy[:, 0], xy[:, 1], style, priority)
+
+
+@cache
+def _disc(r: float) -> np.ndarray:
+    g = np.arange(-math.ceil(r), math.ceil(r) + 1)
+    gx, gy = np.meshgrid(g, g)
+    inside = gx**2 + gy**2 <= r * r + 0.25
+    return np.column_stack((gx[inside], gy[inside])).astype(float)
+
+
 def render_scene(
     canvas: BrailleCanvas,
     scene: Scene,
@@ -390,50 +438,61 @@ def render_scene(
     kind = projection.kind
     if ticks and kind != "iso":
         _draw_ticks(canvas, tf)
+    items = [it for it in scene.items if it.only is None or kind in it.only]
+    # every 3D point of the scene projected in one numpy pass, then sliced per primitive
+    chunks: list[np.ndarray] = []
+    for it in items:
+        if isinstance(it, Polyline):
+            chunks.append(_pts(it.points))
+        elif isinstance(it, Triad):
+            T = np.asarray(it.T, dtype=float)
+            chunks.append(np.vstack((T[:3, 3], T[:3, 3] + it.length * T[:3, :3].T)))
+        else:
+            chunks.append(_pts(it.point))
+    if not chunks:
+        return
+    sizes = [len(c) for c in chunks]
+    xy_all = tf.to_dots(projection.project(np.vstack(chunks)))
+    starts = np.cumsum([0, *sizes])
+    batch = _DrawBatch()
     labels: list[tuple[Label, np.ndarray]] = []
-    for item in scene.items:
-        if item.only is not None and kind not in item.only:
-            continue
-        if isinstance(item, Polyline):
-            if len(item.points) == 0:
-                continue
-            xy = tf.to_dots(projection.project(item.points))
-            canvas.polyline(xy, item.style, item.priority, closed=item.closed)
-        elif isinstance(item, Marker):
-            (x, y), r = tf.to_dots(projection.project(item.point))[0], item.size
+    wmax, hmax = canvas.dot_width - 1, canvas.dot_height - 1
+    for it, a, b in zip(items, starts[:-1], starts[1:], strict=True):
+        xy = xy_all[a:b]
+        if isinstance(it, Polyline):
+            if len(xy):
+                batch.polyline(it.priority, it.style, xy, it.closed)
+        elif isinstance(it, Marker):
+            r = it.size
             # a marker beyond the view sits on its edge, so a far target stays visible
-            x = min(max(x, r), canvas.dot_width - 1 - r)
-            y = min(max(y, r), canvas.dot_height - 1 - r)
-            if item.kind == "x":
-                cross(canvas, x, y, r, item.style, item.priority)
-            elif item.kind == "+":
-                plus(canvas, x, y, r, item.style, item.priority)
-            elif item.kind == "o":
-                canvas.polyline(circle_points(x, y, r), item.style, item.priority)
-            else:
-                # a filled blob: a tiny disc of dots
-                g = np.arange(-math.ceil(r), math.ceil(r) + 1)
-                gx, gy = np.meshgrid(g, g)
-                inside = gx**2 + gy**2 <= r * r + 0.25
-                canvas.points(x + gx[inside], y + gy[inside], item.style, item.priority)
-        elif isinstance(item, Triad):
-            T = np.asarray(item.T, dtype=float)
-            o = T[:3, 3]
-            ends = o + item.length * T[:3, :3].T  # rows: tips of the x, y, z axes
-            xy = tf.to_dots(projection.project(np.vstack((o, ends))))
-            for k in (2, 1, 0):  # x drawn last so it wins a shared cell
-                canvas.lines(
-                    [xy[0, 0]],
-                    [xy[0, 1]],
-                    [xy[k + 1, 0]],
-                    [xy[k + 1, 1]],
-                    item.styles[k],
-                    item.priority,
+            x = min(max(xy[0, 0], r), wmax - r)
+            y = min(max(xy[0, 1], r), hmax - r)
+            if it.kind == "x":
+                batch.seg(
+                    it.priority,
+                    it.style,
+                    np.array([[x - r, y - r], [x - r, y + r]]),
+                    np.array([[x + r, y + r], [x + r, y - r]]),
                 )
-            if item.label:
-                labels.append((Label(o, item.label, item.styles[0], 1, 0), xy[0]))
-        elif isinstance(item, Label):
-            labels.append((item, tf.to_dots(projection.project(item.point))[0]))
+            elif it.kind == "+":
+                batch.seg(
+                    it.priority,
+                    it.style,
+                    np.array([[x - r, y], [x, y - r]]),
+                    np.array([[x + r, y], [x, y + r]]),
+                )
+            elif it.kind == "o":
+                batch.polyline(it.priority, it.style, circle_points(x, y, r), False)
+            else:  # a filled blob: a tiny disc of dots
+                batch.dot(it.priority, it.style, _disc(r) + (x, y))
+        elif isinstance(it, Triad):
+            for k in (2, 1, 0):  # x last, so it wins a shared cell
+                batch.seg(it.priority + (2 - k), it.styles[k], xy[:1], xy[k + 1 : k + 2])
+            if it.label:
+                labels.append((Label(None, it.label, it.styles[0], 1, 0), xy[0]))
+        elif isinstance(it, Label):
+            labels.append((it, xy[0]))
+    batch.draw(canvas)
     # labels last, so lines never cut through their text
     for lab, (x, y) in labels:
         canvas.text(int(x // 2) + lab.dx, int(y // 4) + lab.dy, lab.text, lab.style)

@@ -1,0 +1,324 @@
+"""The tm-tui Textual app: a header with the connection, four tabs, a footer with the keys.
+
+``run_app(args)`` is what ``tm-tui`` (no subcommand) calls. With no ``--port`` the virtual
+TeachMover starts in-process and the app talks to it through the same serial path a real arm
+uses; with ``--port`` it opens that port, and a port that will not open leaves the app running,
+disconnected, with the reason in the header.
+"""
+
+from __future__ import annotations
+
+import argparse
+import threading
+import time
+from collections.abc import Callable, Iterable
+from functools import partial
+
+from rich.text import Text
+from textual.app import App, ComposeResult, SystemCommand
+from textual.binding import Binding
+from textual.screen import Screen
+from textual.widget import Widget
+from textual.widgets import Footer, TabbedContent, TabPane
+
+from tm_tui.core.arm import ArmProfile, default_profile
+from tm_tui.ui.command_pane import CommandPane
+from tm_tui.ui.dh_pane import DHAssistPane
+from tm_tui.ui.help import HelpScreen
+from tm_tui.ui.serial_pane import SerialPane
+from tm_tui.ui.session import CONNECTION, MESSAGE, SETTINGS, ArmState, Session
+from tm_tui.ui.waypoints_pane import WaypointsPane
+
+# (tab id, title, key) in tab order
+TABS = (
+    ("command", "Command", "f2"),
+    ("dh", "D-H Assist", "f3"),
+    ("waypoints", "Waypoints", "f4"),
+    ("serial", "Serial", "f5"),
+)
+STATE_STYLES = {
+    ArmState.OFFLINE: "dim",
+    ArmState.CONNECTING: "yellow",
+    ArmState.IDLE: "green",
+    ArmState.MOVING: "bold cyan",
+    ArmState.ERROR: "bold red",
+}
+
+
+class SessionHeader(Widget):
+    """One row: the app, the connection, the arm's state and the live link."""
+
+    def __init__(self, session: Session, *, ascii: bool = False, id: str | None = None):
+        super().__init__(id=id)
+        self.session = session
+        self.ascii = ascii
+
+    def on_mount(self) -> None:
+        self._unsubscribe = self.session.subscribe(self._changed)
+
+    def on_unmount(self) -> None:
+        self._unsubscribe()
+
+    def _changed(self, topics: frozenset[str]) -> None:
+        if topics & {CONNECTION, SETTINGS, MESSAGE}:
+            self.refresh()
+
+    def render(self) -> Text:
+        s = self.session
+        c = s.connection
+        bar = " | " if self.ascii else " │ "
+        left = Text(no_wrap=True, overflow="ellipsis")
+        left.append(" tm-tui ", "bold reverse")
+        left.append(" ")
+        left.append(c.label, "bold")
+        if c.kind == "virtual" and c.device:
+            left.append(f" {c.device}", "dim")
+        left.append(bar, "dim")
+        left.append("arm ", "dim")
+        left.append(c.state.value, STATE_STYLES[c.state])
+        left.append(bar, "dim")
+        left.append("live link ", "dim")
+        left.append("ON" if s.live_link else "off", "bold reverse green" if s.live_link else "")
+        if c.state is ArmState.ERROR and c.message:
+            left.append(bar, "dim")
+            left.append(c.message, "red")
+        right = Text(no_wrap=True)
+        right.append("  Esc", "bold")
+        right.append(" stop  ", "dim")
+        right.append("F1", "bold")
+        right.append(" help ", "dim")
+        # the keys on the right always show; the connection text gives way (ellipsis)
+        room = max(0, self.size.width - right.cell_len)
+        left.truncate(room, overflow="ellipsis", pad=True)
+        return left + right
+
+
+class TmTuiApp(App[int]):
+    """The TeachMover workbench."""
+
+    CSS_PATH = "app.tcss"
+    TITLE = "tm-tui"
+    HORIZONTAL_BREAKPOINTS = [(0, "-narrow"), (110, "-wide")]
+    VERTICAL_BREAKPOINTS = [(0, "-short"), (34, "-tall")]
+    BINDINGS = [
+        Binding(
+            "escape",
+            "emergency_stop",
+            "STOP",
+            show=False,
+            priority=True,
+            id="app.stop",
+            tooltip="emergency stop: drop every waiting move, end sequences, live link off",
+        ),
+        Binding("f1", "help", "help", show=False, id="app.help", tooltip="this help: every key"),
+        *[
+            Binding(
+                key,
+                f"show_tab('{tab}')",
+                f"{title} tab",
+                show=False,
+                id=f"app.tab-{tab}",
+                tooltip=f"show the {title} pane",
+            )
+            for tab, title, key in TABS
+        ],
+        Binding(
+            "q",
+            "quit",
+            "quit",
+            show=False,
+            id="app.quit",
+            tooltip="quit (the arm stays where it is)",
+        ),
+    ]
+
+    def __init__(
+        self,
+        *,
+        profile: ArmProfile | None = None,
+        port: str | None = None,
+        baud: int | None = None,
+        ascii: bool = False,
+        connect: bool = True,
+        speedup: float = 1.0,
+    ):
+        super().__init__()
+        self.started = time.perf_counter()
+        self.profile = profile or default_profile()
+        self.ascii = ascii
+        self.session = Session(self.profile)
+        self.port = port
+        self.baud = baud
+        self.speedup = speedup
+        self.controller = None  # the ArmController, made when the app starts connecting
+        self._connect = connect
+        self.first_frame_s: float | None = None
+
+    # --- layout --------------------------------------------------------------------------------
+
+    def compose(self) -> ComposeResult:
+        yield SessionHeader(self.session, ascii=self.ascii, id="session-header")
+        with TabbedContent(id="tabs", initial="command"):
+            with TabPane("Command", id="command"):
+                yield CommandPane(self.session, ascii=self.ascii, id="command-pane")
+            with TabPane("D-H Assist", id="dh"):
+                yield DHAssistPane()
+            with TabPane("Waypoints", id="waypoints"):
+                yield WaypointsPane()
+            with TabPane("Serial", id="serial"):
+                yield SerialPane()
+        yield Footer()
+
+    def on_mount(self) -> None:
+        if self.ascii:
+            self.screen.add_class("-ascii")
+        self.query_one(CommandPane).focus()
+        # the first frame comes first; the serial port and the virtual arm start after it
+        self.call_after_refresh(self._first_frame)
+
+    def _first_frame(self) -> None:
+        self.first_frame_s = time.perf_counter() - self.started
+        if self._connect:
+            self.start_controller()
+
+    def start_controller(self) -> None:
+        from tm_tui.ui.controller import ArmController
+
+        self.controller = ArmController(
+            self.session,
+            port=self.port,
+            baud=self.baud,
+            spawn=self._spawn,
+            post=self._post,
+            speedup=self.speedup,
+        )
+        self.session.attach(self.controller)
+        self.controller.connect()
+
+    def _spawn(self, fn: Callable[[], None]) -> None:
+        """Run blocking serial work on a thread worker; the UI thread never waits on the port."""
+        self.run_worker(fn, thread=True, group="arm", exit_on_error=False)
+
+    def _post(self, fn: Callable[[], None]) -> None:
+        """Run ``fn`` on the UI thread (the session is only ever changed there)."""
+        if threading.get_ident() == self._thread_id:
+            fn()
+            return
+        try:
+            self.call_from_thread(fn)
+        except RuntimeError:
+            pass  # the app is closing: nobody is left to show it
+
+    async def action_quit(self) -> None:
+        if self.controller is not None:
+            self.controller.close()
+        self.exit(0)
+
+    def on_unmount(self) -> None:
+        if self.controller is not None:
+            self.controller.close()
+
+    # --- tabs ----------------------------------------------------------------------------------
+
+    def action_show_tab(self, tab: str) -> None:
+        self.query_one(TabbedContent).active = tab
+        self._focus_tab(tab)
+
+    def on_tabbed_content_tab_activated(self, event: TabbedContent.TabActivated) -> None:
+        self._focus_tab(event.pane.id or "")
+
+    def _focus_tab(self, tab: str) -> None:
+        pane = self.tab_widget(tab)
+        if pane is not None and pane.focusable:
+            pane.focus()
+        elif pane is not None:
+            # a pane that does not take focus itself: its first focusable child
+            for child in pane.query("*"):
+                if child.focusable:
+                    child.focus()
+                    break
+
+    def tab_widget(self, tab: str) -> Widget | None:
+        try:
+            tab_pane = self.query_one(f"TabPane#{tab}", TabPane)
+        except Exception:
+            return None
+        return tab_pane.children[0] if tab_pane.children else None
+
+    # --- everywhere ----------------------------------------------------------------------------
+
+    def action_emergency_stop(self) -> None:
+        """Esc: stop every move now, wherever the user is (closing any dialog too)."""
+        self.session.emergency_stop()
+        if len(self.screen_stack) > 1:
+            self.pop_screen()
+
+    def action_help(self) -> None:
+        if isinstance(self.screen, HelpScreen):
+            self.pop_screen()
+            return
+        self.push_screen(HelpScreen(self.help_sections()))
+
+    def help_sections(self) -> list[tuple[str, list]]:
+        sections: list[tuple[str, list]] = [("Everywhere", [*self.BINDINGS, *_palette()])]
+        for tab, title, _ in TABS:
+            pane = self.tab_widget(tab)
+            if pane is not None:
+                sections.append((f"{title} pane", list(type(pane).BINDINGS)))
+        return sections
+
+    def get_system_commands(self, screen: Screen) -> Iterable[SystemCommand]:
+        """The command palette: every key's action, the focused pane's first."""
+        yield from super().get_system_commands(screen)
+        for b in self.BINDINGS:
+            if isinstance(b, Binding) and b.description:
+                yield SystemCommand(
+                    (b.tooltip or b.description).capitalize(),
+                    _key_help(self, b),
+                    partial(self.run_action, b.action),
+                )
+        for tab, title, _ in TABS:
+            pane = self.tab_widget(tab)
+            if pane is None:
+                continue
+            for b in type(pane).BINDINGS:
+                if isinstance(b, Binding) and b.description:
+                    yield SystemCommand(
+                        f"{title}: {b.tooltip or b.description}",
+                        _key_help(self, b),
+                        partial(self._run_pane_action, tab, b.action),
+                    )
+
+    async def _run_pane_action(self, tab: str, action: str) -> None:
+        pane = self.tab_widget(tab)
+        if pane is not None:
+            self.action_show_tab(tab)
+            await self.run_action(action, pane)
+
+
+def _palette() -> list[Binding]:
+    return [Binding("ctrl+p", "command_palette", "command palette: every action by name")]
+
+
+def _key_help(app: App, binding: Binding) -> str:
+    from tm_tui.ui.help import key_text
+
+    return f"key: {key_text(app, binding)}"
+
+
+def run_app(args: argparse.Namespace) -> int:
+    """Start the app from ``tm-tui``'s parsed arguments (port, baud, profile, ascii)."""
+    from tm_tui.commands.common import UsageError, fail_usage, load_profile_arg
+
+    try:
+        profile = load_profile_arg(args)
+    except UsageError as exc:
+        return fail_usage(str(exc))
+    app = TmTuiApp(
+        profile=profile,
+        port=getattr(args, "port", None),
+        baud=getattr(args, "baud", None),
+        ascii=bool(getattr(args, "ascii", False)),
+    )
+    result = app.run()
+    return int(result or 0)

@@ -1,0 +1,24 @@
+"""The D-H Assist pane (placeholder until the D-H Assist issue replaces this module).
+
+The app mounts ``DHAssistPane()`` (no arguments) in its "D-H Assist" tab and couples to nothing else
+here. A pane reaches the live session as ``self.app.session`` (a ``tm_tui.ui.session.Session``)
+and the arm controller as ``self.app.controller``; widget ``BINDINGS`` with ids and descriptions
+show in the footer, the F1 help and the command palette while the pane has focus.
+"""
+
+from __future__ import annotations
+
+from textual.app import ComposeResult
+from textual.containers import Vertical
+from textual.widgets import Static
+
+
+class DHAssistPane(Vertical, can_focus=True):
+    """Placeholder: says what the pane will do."""
+
+    def compose(self) -> ComposeResult:
+        yield Static(
+            "[b]D-H Assist[/b]\n\nThis pane is not built yet. Meanwhile the Command pane (F2) "
+            "drives the arm; waypoints you record there with [b]r[/b] are kept in the session.",
+            classes="placeholder",
+        )
