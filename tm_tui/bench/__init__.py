@@ -29,7 +29,12 @@ class Figure:
     def target_text(self) -> str:
         if self.target is None:
             return ""
-        return f"{'>=' if self.higher_is_better else '<='} {self.target:,g} {self.unit}"
+        return f"{'>=' if self.higher_is_better else '<='} {number_text(self.target)} {self.unit}"
+
+
+def number_text(value: float) -> str:
+    """Figures as people read them: 2,000,000 rather than 2e+06, 0.194 rather than 0.19400."""
+    return f"{value:,.0f}" if abs(value) >= 1000 else f"{value:.3g}"
 
 
 def median_time(fn: Callable[[], object], *, number: int, repeat: int = 7) -> float:

@@ -71,6 +71,8 @@ def run(args: argparse.Namespace) -> int:
     from rich.console import Console
     from rich.table import Table
 
+    from tm_tui.bench import number_text
+
     table = Table(title="tm-tui bench (median of repeated runs)")
     for col, just in (
         ("suite", "left"),
@@ -81,8 +83,11 @@ def run(args: argparse.Namespace) -> int:
     ):
         table.add_column(col, justify=just)
     for suite, f in rows:
-        value = f"{f.value:,.0f}" if f.value >= 1000 else f"{f.value:.3g}"
-        verdict = {True: "[green]ok[/]", False: "[red]over[/]", None: ""}[f.meets_target]
+        value = number_text(f.value)
+        verdict = {True: "[green]ok[/]", False: "[red]miss[/]", None: ""}[f.meets_target]
         table.add_row(suite, f.name, f"{value} {f.unit}", f.target_text, verdict)
-    Console(highlight=False).print(table)
+    console = Console(highlight=False)
+    if not console.is_terminal:
+        console.width = max(console.width, 110)  # a log or a closing note: keep rows on one line
+    console.print(table)
     return EXIT_OK
