@@ -3,15 +3,20 @@
 import csv
 import io
 import json
+import signal
 import subprocess
 import sys
+import time
 from pathlib import Path
 
 import pytest
 
 from tm_tui.core.arm import default_profile
+from tm_tui.core.plan import plan_download, plan_moves
 from tm_tui.core.program import Program, Waypoint, load_program, save_program
 from tm_tui.core.steps import steps_from_joints
+from tm_tui.emulator import start_virtual_arm
+from tm_tui.protocol.commands import QWriteRecord
 
 ROOT = Path(__file__).parents[1]
 PROFILE = default_profile()
@@ -100,6 +105,21 @@ def test_check_fails_a_waypoint_in_the_table(tmp_path):
     assert "FAILED" in text
 
 
+def test_check_fails_a_program_whose_way_back_home_collides(tmp_path):
+    # reached safely through a raised waypoint, but the straight move back home (MODE+RUN's
+    # loop, and the next run's first move) would drag the wrist through the table
+    path = write(
+        tmp_path, Waypoint((8.2, 36, -121.1, 88.8, 0), 10), Waypoint((8.2, 6, -121.1, 88.8, 0), 10)
+    )
+    out = json.loads(tm("check", path, "--json", ok=(1,)).stdout)
+    assert all(s["kind"] == "ok" for s in out["segments"])
+    assert out["loop"]["kind"] == "collision" and "below the table" in out["loop"]["message"]
+    text = tm("check", path, ok=(1,)).stdout
+    assert "loop move 3 -> 1" in text and "FAILED (the loop move back home)" in text
+    proc = tm("compile", path, "--offline", ok=(1,))
+    assert proc.stdout == "" and "back home" in proc.stderr
+
+
 def test_check_a_bad_file_exits_2_naming_file_line_and_key(tmp_path):
     path = write(tmp_path, Waypoint((0, 20, -40, 0, 0), 10))
     text = path.read_text().replace("elbow_deg = -40.0", "elbow_deg = 40.0")
@@ -169,3 +189,104 @@ def test_compile_csv_is_the_grid():
 )
 def test_compile_bad_arguments_exit_2(args):
     assert tm(*args, ok=(2,)).stderr.strip()
+
+
+# --- send, against the virtual arm over a real pty ------------------------------------------------
+
+
+@pytest.fixture
+def arm():
+    with start_virtual_arm(PROFILE, speedup=400) as server:
+        yield server
+
+
+def sent(server, word):
+    return [line.decode().rstrip("\r") for line in server.history if line[1:].startswith(word)]
+
+
+def test_send_runs_online_exactly_the_compiled_lines(arm):
+    program = load_program(PICK, PROFILE)
+    proc = tm("send", PICK, "--port", arm.port)
+    # what went over the wire is the .tmc text, line for line (the arm started at home)
+    assert sent(arm, b"STEP") == tm("compile", PICK).stdout.splitlines()
+    assert arm.arm.counters == plan_moves(PROFILE, program)[-1].target
+    assert "send: 9/9 waypoint 9 (back up)" in proc.stderr and "done: 9 moves" in proc.stderr
+
+
+def test_send_goes_home_first_from_wherever_the_arm_stands(arm):
+    arm.arm.counters = (300, -200, 150, 40, 40, 500)
+    program = load_program(PICK, PROFILE)
+    tm("send", PICK, "--port", arm.port)
+    steps = sent(arm, b"STEP")
+    assert steps[0] == "@STEP 240,-300,200,-150,-40,-40,-500"
+    assert steps[1:] == tm("compile", PICK).stdout.splitlines()[1:]
+    assert arm.arm.counters == plan_moves(PROFILE, program)[-1].target
+
+
+def test_send_offline_downloads_verifies_and_runs(arm):
+    path = ROOT / "programs" / "waypoints" / "stack_three_blocks.toml"
+    program = load_program(path, PROFILE)
+    proc = tm("send", path, "--port", arm.port, "--offline")
+    planned = [QWriteRecord(s.step, s.speed, s.positions) for s in plan_download(PROFILE, program)]
+    assert arm.arm.memory == planned
+    assert arm.arm.counters == (0,) * 6  # a download moves nothing
+    assert sent(arm, b"QWRITE") == tm("compile", path, "--offline").stdout.splitlines()
+    assert "25 steps written and read back" in proc.stderr and "MODE+RUN" in proc.stderr
+    tm("send", path, "--port", arm.port, "--offline", "--run")
+    assert arm.arm.counters == planned[-1].positions
+    assert sent(arm, b"RUN") == ["@RUN"]
+
+
+def test_send_offline_reports_old_steps_left_in_memory(arm):
+    old = [QWriteRecord(i, 200, (0, 0, 0, 0, 0, i)) for i in range(1, 15)]
+    arm.arm.load_memory(old)
+    proc = tm("send", PICK, "--port", arm.port, "--offline", ok=(1,))
+    assert "MODE+CLEAR" in proc.stderr and "steps 10..14" in proc.stderr
+
+
+def test_send_refuses_an_unsafe_program_and_sends_nothing(arm, tmp_path):
+    path = write(tmp_path, Waypoint((0, -35, 0, -55, 0), 0))
+    proc = tm("send", path, "--port", arm.port, ok=(1,))
+    assert "refusing to send it" in proc.stderr and "waypoint 2" in proc.stderr
+    assert arm.history == []  # not a byte
+
+
+def test_send_refuses_a_download_too_long_for_memory(arm, tmp_path):
+    rows = [Waypoint((0, 20, -40, 20, 0), 10.0 + (i % 2)) for i in range(PROFILE.program_steps)]
+    proc = tm("send", write(tmp_path, *rows), "--port", arm.port, "--offline", ok=(1,))
+    assert "53 steps" in proc.stderr and arm.history == []
+
+
+def test_send_needs_a_port_and_a_real_one():
+    assert "--port" in tm("send", PICK, ok=(2,)).stderr
+    assert tm("send", PICK, "--port", "/dev/no-such-arm", ok=(1,)).stderr.strip()
+    assert "--offline" in tm("send", PICK, "--port", "x", "--run", ok=(2,)).stderr
+
+
+def test_ctrl_c_stops_after_the_move_under_way_and_sends_nothing_further(tmp_path):
+    program = load_program(PICK, PROFILE)
+    targets = [m.target for m in plan_moves(PROFILE, program)]
+    with start_virtual_arm(PROFILE, speedup=20) as server:  # moves of 0.1..0.5 s
+        proc = subprocess.Popen(
+            [sys.executable, "-m", "tm_tui", "send", str(PICK), "--port", server.port],
+            cwd=ROOT,
+            stderr=subprocess.PIPE,
+            text=True,
+        )
+        try:
+            for line in proc.stderr:
+                if line.startswith("send: 3/9"):
+                    break
+            proc.send_signal(signal.SIGINT)
+            rest = proc.stderr.read()
+            assert proc.wait(timeout=30) == 130
+        finally:
+            proc.kill()
+            proc.stderr.close()
+        steps = sent(server, b"STEP")
+        done = int(rest.split("stopped after ")[1].split(" ")[0])
+        assert 3 <= done < 9 and len(steps) == done  # the one under way finished, no more
+        assert "nothing further was sent" in rest
+        time.sleep(0.3)
+        assert len(sent(server, b"STEP")) == done
+        assert server.arm.counters == targets[done - 1]

@@ -34,7 +34,7 @@ def run(args: argparse.Namespace) -> int:
         checked = load_checked(args)
     except UsageError as exc:
         return fail_usage(str(exc))
-    profile, program, report = checked.profile, checked.program, checked.report
+    profile, program, report, loop = checked.profile, checked.program, checked.report, checked.loop
     arm = TeachMover(profile)
     seconds = run_seconds(plan_moves(profile, program))
     n, cap = len(program.waypoints), profile.program_steps
@@ -45,7 +45,7 @@ def run(args: argparse.Namespace) -> int:
                 "file": args.file,
                 "name": program.name,
                 "profile": program.profile,
-                "ok": bool(report.ok),
+                "ok": checked.ok,
                 "waypoints": [
                     {
                         "number": i + 1,
@@ -66,19 +66,24 @@ def run(args: argparse.Namespace) -> int:
                     )
                 ],
                 "segments": [{"kind": r.kind, "message": r.message} for r in report.segments],
+                "loop": {"kind": loop.kind, "message": loop.message},
                 "run_seconds": seconds,
                 "fits_memory": fits,
                 "memory_steps": cap,
             }
         )
-        return EXIT_OK if report.ok else EXIT_FAILED
+        return EXIT_OK if checked.ok else EXIT_FAILED
     print(f"{program.name}: {n} waypoints, {args.file}")
-    for line in report.lines():
+    for line in checked.lines():
         print(line)
     print(f"run time about {seconds:.1f} s (speed model of {profile.name})")
     if fits:
         print(f"fits the arm's memory: {n} of {cap} steps")
     else:
         print(f"too long for the arm's memory ({n} waypoints, {cap} steps): run it online")
-    print("ok: safe to run" if report.ok else "FAILED: fix the waypoints above before running")
-    return EXIT_OK if report.ok else EXIT_FAILED
+    if checked.ok:
+        print("ok: safe to run")
+    else:
+        why = report.summary if not report.ok else "the loop move back home"
+        print(f"FAILED ({why}): fix what is marked above before running")
+    return EXIT_OK if checked.ok else EXIT_FAILED

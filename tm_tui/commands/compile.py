@@ -57,7 +57,7 @@ def run(args: argparse.Namespace) -> int:
         statuses = [r.message if r.kind != "ok" else "ok" for r in report.waypoints]
         sys.stdout.write(program_csv(program, TeachMover(profile), statuses))
         return EXIT_OK
-    if not report.ok:
+    if not checked.ok:
         refuse_unsafe(checked, "compile it")
         return EXIT_FAILED
     from tm_tui.protocol.tmc import download_lines, join_lines, online_lines

@@ -13,7 +13,20 @@ from tm_tui.commands.common import UsageError, load_profile_arg
 class Checked:
     profile: object  # ArmProfile
     program: object  # Program
-    report: object  # tm_tui.core.safety.ProgramReport
+    report: object  # tm_tui.core.safety.ProgramReport: every waypoint and move from home
+    loop: object  # tm_tui.core.safety.SafetyResult: the move from the last waypoint home
+
+    @property
+    def ok(self) -> bool:
+        return bool(self.report.ok and self.loop.ok)
+
+    def lines(self) -> list[str]:
+        n = len(self.program.waypoints)
+        verdict = (
+            "ok" if self.loop.ok else ("OUT OF RANGE" if self.loop.kind == "limit" else "COLLISION")
+        )
+        loop = f"loop move {n} -> 1 (MODE+RUN repeats; the next run starts home): {verdict}: "
+        return [*self.report.lines(), loop + self.loop.message.removeprefix("safe: ")]
 
 
 def add_file_argument(p: argparse.ArgumentParser) -> None:
@@ -26,7 +39,7 @@ def load_checked(args: argparse.Namespace) -> Checked:
     A bad profile or program file raises UsageError (exit code 2) naming the file, line, key.
     """
     from tm_tui.core.errors import ProgramFileError
-    from tm_tui.core.program import load_program, safety_report
+    from tm_tui.core.program import load_program, loop_check, safety_report
 
     profile = load_profile_arg(args)
     try:
@@ -38,8 +51,7 @@ def load_checked(args: argparse.Namespace) -> Checked:
             f"{args.file} was made for the arm profile {program.profile!r}; "
             f"checking it against {profile.name!r}"
         )
-    report = safety_report(profile, program)
-    return Checked(profile, program, report)
+    return Checked(profile, program, safety_report(profile, program), loop_check(profile, program))
 
 
 def warn(message: str) -> None:
@@ -47,8 +59,11 @@ def warn(message: str) -> None:
 
 
 def refuse_unsafe(checked: Checked, doing: str) -> None:
-    """Print why the program failed its safety check, to stderr."""
+    """Print why the program failed its safety check (only what failed), to stderr."""
     warn(f"refusing to {doing}: the program fails its safety check (see tm-tui check)")
-    for line in checked.report.lines():
-        if line.strip():
-            print(f"  {line}", file=sys.stderr)
+    for what, i, result in checked.report.failures():
+        where = f"the move to waypoint {i + 1}" if what == "move" else f"waypoint {i + 1}"
+        print(f"  {where}: {result.message}", file=sys.stderr)
+    if not checked.loop.ok:
+        n = len(checked.program.waypoints)
+        print(f"  the move from waypoint {n} back home: {checked.loop.message}", file=sys.stderr)

@@ -329,6 +329,16 @@ def safety_report(
     return check_program(profile, rows, tuple(start_q_deg), start_grip_mm)
 
 
+def loop_check(profile: ArmProfile, program: Program):
+    """The safety verdict (a ``SafetyResult``) on the move from the last waypoint back to
+    waypoint 1: MODE+RUN loops a stored program, and the next online run starts by going home
+    from wherever the last one ended."""
+    from tm_tui.core.safety import check_segment
+
+    last, first = program.waypoints[-1], program.waypoints[0]
+    return check_segment(profile, last.q_deg, last.grip_mm, first.q_deg, first.grip_mm)
+
+
 # --- files -------------------------------------------------------------------------------------
 
 

@@ -31,8 +31,9 @@ def online_lines(
 ) -> list[str]:
     """The @STEP lines of an online run, one per waypoint."""
     symbol = profile.serial.command_symbol
+    speeds = (profile.speed.min, profile.speed.max)
     return [
-        _text(encode_step(m.speed, m.relative, symbol=symbol))
+        _text(encode_step(m.speed, m.relative, symbol=symbol, speed_range=speeds))
         for m in plan_moves(profile, program, start_steps)
     ]
 

@@ -1,0 +1,211 @@
+"""``tm-tui send FILE --port P``: run a waypoint program on the arm, or store it in its memory.
+
+Online: the arm goes home, then to each waypoint in turn, one @STEP each, every move checked
+(from where the arm actually stands) before the first byte is sent. Offline (``--offline``): one
+@QWRITE per waypoint, then @QDUMP to verify; ``--run`` then plays it with @RUN. Progress goes to
+stderr. Ctrl-C stops an online run after the move under way: nothing further is sent (a second
+Ctrl-C stops waiting for the arm).
+"""
+
+from __future__ import annotations
+
+import argparse
+import signal
+import sys
+import threading
+import time
+
+from tm_tui.cli import EXIT_FAILED, EXIT_OK
+from tm_tui.commands.common import UsageError, fail_usage
+from tm_tui.commands.program_io import add_file_argument, load_checked, refuse_unsafe, warn
+
+ORDER = 36
+EXIT_STOPPED = 130  # stopped by Ctrl-C, as the shell reports an interrupted command
+
+
+def add_parser(sub) -> argparse.ArgumentParser:
+    p = sub.add_parser(
+        "send",
+        help="run a waypoint program on the arm, or store it in the arm's memory",
+        description="Run a waypoint program on the arm at --port: home first, then each "
+        "waypoint (every move is checked before anything is sent). With --offline, store it "
+        "in the arm's memory (press MODE+CLEAR on the pendant first) and read it back to "
+        "verify; --run then plays it. Progress on stderr. Exit code 1 when the arm or the "
+        "safety check refuses, 2 for a bad file or arguments, 130 when stopped with Ctrl-C.",
+    )
+    add_file_argument(p)
+    p.add_argument(
+        "--port",
+        dest="send_port",
+        metavar="DEVICE",
+        help="serial port or pyserial URL of the arm (e.g. /dev/ttyUSB0; the virtual arm's pty)",
+    )
+    p.add_argument("--baud", dest="send_baud", type=int, metavar="N", help="default: profile's")
+    p.add_argument("--offline", action="store_true", help="store the program in the arm's memory")
+    p.add_argument("--run", action="store_true", help="with --offline: then play it (@RUN)")
+    p.add_argument("--no-verify", action="store_true", help="with --offline: skip the read-back")
+    return p
+
+
+class ProgressBar:
+    """Progress on stderr: a redrawn bar on a terminal, one line per step in a log."""
+
+    def __init__(self, what: str, labels: list[str], seconds: list[float] | None = None):
+        self.what = what
+        self.labels = labels
+        self.seconds = seconds
+        self.tty = sys.stderr.isatty()
+        self.t0 = time.monotonic()
+
+    def __call__(self, done: int, total: int) -> None:
+        label = self.labels[done - 1] if 0 < done <= len(self.labels) else ""
+        eta = ""
+        if self.seconds is not None and done < total:
+            eta = f", about {sum(self.seconds[done:]):.0f} s to go"
+        if self.tty:
+            width = 24
+            fill = round(width * done / max(total, 1))
+            bar = "#" * fill + "." * (width - fill)
+            text = f"\r{self.what} [{bar}] {done}/{total} {label}{eta}"
+            sys.stderr.write(text[:100].ljust(80) + ("\n" if done == total else ""))
+        else:
+            sys.stderr.write(f"{self.what}: {done}/{total} {label}{eta}\n")
+        sys.stderr.flush()
+
+    def end_line(self) -> None:
+        if self.tty:
+            sys.stderr.write("\n")
+
+
+def _labels(program) -> list[str]:
+    return [
+        f"waypoint {i + 1}" + (f" ({wp.note})" if wp.note else "")
+        for i, wp in enumerate(program.waypoints)
+    ]
+
+
+def _explain(exc: BaseException) -> str:
+    return " ".join([str(exc), *getattr(exc, "__notes__", [])])
+
+
+def run(args: argparse.Namespace) -> int:
+    from dataclasses import replace
+
+    from tm_tui.core.errors import TmTuiError
+    from tm_tui.core.plan import plan_moves
+    from tm_tui.core.program import ProgramTooLongError, check_fits_memory
+    from tm_tui.core.safety import check_move
+    from tm_tui.protocol.link import Link
+    from tm_tui.protocol.operations import ArmOperations
+
+    port = args.send_port or getattr(args, "port", None)
+    if not port:
+        return fail_usage(
+            "send needs --port DEVICE (the arm's serial port); to try it without an arm, "
+            "start `tm-tui emulate` and give the device it prints"
+        )
+    if args.run and not args.offline:
+        return fail_usage("--run plays a program stored in the arm's memory: add --offline")
+    if args.no_verify and not args.offline:
+        return fail_usage("--no-verify is for --offline downloads")
+    try:
+        checked = load_checked(args)
+    except UsageError as exc:
+        return fail_usage(str(exc))
+    profile, program = checked.profile, checked.program
+    if not checked.ok:
+        refuse_unsafe(checked, "send it")
+        return EXIT_FAILED
+    if args.offline:
+        try:
+            check_fits_memory(profile, program)
+        except ProgramTooLongError as exc:
+            warn(f"cannot download {args.file}: {exc}; nothing was sent")
+            return EXIT_FAILED
+    # every speed resolved here, so the arm gets exactly what the program says
+    rows = [replace(wp, speed=program.speed_of(i)) for i, wp in enumerate(program.waypoints)]
+    baud = args.send_baud or getattr(args, "baud", None) or profile.serial.baud
+    try:
+        link = Link.open(port, baud)
+    except TmTuiError as exc:
+        warn(str(exc))
+        return EXIT_FAILED
+    with link:
+        ops = ArmOperations(
+            link,
+            profile,
+            lambda start, end: check_move(profile, start, end),
+            on_warning=warn,
+        )
+        try:
+            if args.offline:
+                return _download(ops, program, rows, args)
+            moves = plan_moves(profile, program)
+            return _online(ops, program, rows, [m.seconds for m in moves])
+        except TmTuiError as exc:
+            warn(_explain(exc))
+            return EXIT_FAILED
+
+
+def _online(ops, program, rows, seconds) -> int:
+    cancel = threading.Event()
+    bar = ProgressBar("send", _labels(program), seconds)
+
+    def stop(signum, frame) -> None:
+        if cancel.is_set():  # a second Ctrl-C: stop waiting for the arm
+            raise KeyboardInterrupt
+        cancel.set()
+        warn("stopping after the move under way (Ctrl-C again to stop waiting for the arm)")
+
+    previous = signal.signal(signal.SIGINT, stop)
+    try:
+        # waypoint 1 is home, which run_sequence goes to first (at waypoint 1's speed)
+        result = ops.run_sequence(rows[1:], speed=rows[0].speed, progress=bar, cancel=cancel)
+    finally:
+        signal.signal(signal.SIGINT, previous)
+    if result.cancelled:
+        bar.end_line()
+        warn(
+            f"stopped after {result.moves_done} of {result.moves_total} moves; nothing further "
+            f"was sent. The arm stands at waypoint {max(result.moves_done, 1)}."
+        )
+        return EXIT_STOPPED
+    after = ops.read_position()
+    if after.steps != result.position.steps:
+        warn(
+            f"the arm's counters read {list(after.steps)}, planned {list(result.position.steps)}: "
+            "was a move stopped from the pendant?"
+        )
+        return EXIT_FAILED
+    print(
+        f"done: {result.moves_total} moves; the arm is at waypoint {len(rows)}, "
+        f"counters {','.join(map(str, after.steps))}",
+        file=sys.stderr,
+    )
+    return EXIT_OK
+
+
+def _download(ops, program, rows, args) -> int:
+    bar = ProgressBar("download", [f"step {i + 1}" for i in range(len(rows))])
+    report = ops.download(rows, progress=bar, verify=not args.no_verify)
+    if not report.ok:
+        warn("the arm's memory does not hold what was written:")
+        for line in report.differences:
+            print(f"  {line}", file=sys.stderr)
+        return EXIT_FAILED
+    how = "written" if args.no_verify else "written and read back"
+    print(
+        f"stored: {len(report.written)} steps {how} in {report.seconds:.1f} s "
+        f"(the wire alone takes {report.wire_seconds:.1f} s at {report.baud} baud)",
+        file=sys.stderr,
+    )
+    if not args.run:
+        print("press MODE+RUN on the pendant to play it (it loops until STOP)", file=sys.stderr)
+        return EXIT_OK
+    print("running the stored program (@RUN) ...", file=sys.stderr)
+    end = ops.run_stored()
+    print(
+        f"done: the arm is at step {len(rows)}, counters {','.join(map(str, end.steps))}",
+        file=sys.stderr,
+    )
+    return EXIT_OK
