@@ -3,6 +3,7 @@
 import csv
 import io
 import json
+import os
 import signal
 import subprocess
 import sys
@@ -12,8 +13,9 @@ from pathlib import Path
 import pytest
 
 from tm_tui.core.arm import default_profile
+from tm_tui.core.journal import Journal
 from tm_tui.core.plan import plan_download, plan_moves
-from tm_tui.core.program import Program, Waypoint, load_program, save_program
+from tm_tui.core.program import Program, ProgramEditor, Waypoint, load_program, save_program
 from tm_tui.core.steps import steps_from_joints
 from tm_tui.emulator import start_virtual_arm
 from tm_tui.protocol.commands import QWriteRecord
@@ -24,14 +26,14 @@ EXAMPLES = sorted((ROOT / "programs" / "waypoints").glob("*.toml"))
 PICK = ROOT / "programs" / "waypoints" / "pick_and_place.toml"
 
 
-def tm(*args, ok=(0,), stdin=None):
+def tm(*args, ok=(0,), env=None):
     proc = subprocess.run(
         [sys.executable, "-m", "tm_tui", *map(str, args)],
         capture_output=True,
         text=True,
         cwd=ROOT,
         timeout=120,
-        input=stdin,
+        env=None if env is None else {**os.environ, **env},
     )
     assert proc.returncode in ok, f"exit {proc.returncode}\n{proc.stderr}{proc.stdout}"
     return proc
@@ -290,3 +292,53 @@ def test_ctrl_c_stops_after_the_move_under_way_and_sends_nothing_further(tmp_pat
         time.sleep(0.3)
         assert len(sent(server, b"STEP")) == done
         assert server.arm.counters == targets[done - 1]
+
+
+# --- recover -----------------------------------------------------------------------------------
+
+
+def crashed_session(path, state, *edits):
+    """Edits journaled as a session makes them, then abandoned (as a crash leaves them)."""
+    editor = ProgramEditor.open(path, PROFILE)
+    journal = Journal(path, state_folder=state)
+    journal.attach(editor)
+    for wp in edits:
+        editor.add(wp)
+    journal.close()
+    return editor.program
+
+
+def test_recover_lists_restores_and_discards(tmp_path):
+    env = {"XDG_STATE_HOME": str(tmp_path / "xdg")}
+    state = tmp_path / "xdg" / "tm-tui" / "journal"
+    path = write(tmp_path, Waypoint((0, 20, -40, 20, 0), 10))
+    on_disk = path.read_text()
+    assert tm("recover", env=env).stdout.strip() == "nothing to recover"
+    wanted = crashed_session(path, state, Waypoint((10, 20, -40, 20, 0), 10, None, "lost?"))
+    listing = tm("recover", env=env).stdout
+    assert listing.startswith("1. 1 unsaved edit to p.toml") and str(path) in listing
+    other = tmp_path / "copy.toml"
+    tm("recover", path, "--restore", "1", "--to", other, env=env)
+    assert load_program(other, PROFILE) == wanted and path.read_text() == on_disk
+    assert "nothing to recover" in tm("recover", path, env=env).stdout
+
+    crashed_session(path, state, Waypoint((20, 20, -40, 20, 0), 10))
+    tm("recover", path, "--restore", "1", env=env)
+    assert load_program(path, PROFILE).waypoints[-1].q_deg[0] == 20
+
+    crashed_session(path, state, Waypoint((30, 20, -40, 20, 0), 10))
+    assert "discarded" in tm("recover", "--discard", "1", env=env).stdout
+    assert "nothing to recover" in tm("recover", env=env).stdout
+    assert load_program(path, PROFILE).waypoints[-1].q_deg[0] == 20
+
+
+def test_recover_never_overwrites_a_file_changed_since(tmp_path):
+    env = {"XDG_STATE_HOME": str(tmp_path / "xdg")}
+    state = tmp_path / "xdg" / "tm-tui" / "journal"
+    path = write(tmp_path, Waypoint((0, 20, -40, 20, 0), 10))
+    crashed_session(path, state, Waypoint((10, 20, -40, 20, 0), 10))
+    write(tmp_path, Waypoint((5, 20, -40, 20, 0), 10))  # someone saved another version
+    changed = path.read_text()
+    proc = tm("recover", path, "--restore", "1", env=env, ok=(1,))
+    assert "changed on disk" in proc.stderr and path.read_text() == changed
+    assert tm("recover", path, "--restore", "2", env=env, ok=(2,)).stderr

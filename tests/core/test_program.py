@@ -21,10 +21,13 @@ from tm_tui.core.program import (
     dumps_program,
     load_program,
     loads_program,
+    loop_check,
     pose_of,
     program_csv,
+    safety_report,
     save_program,
     validate_program,
+    waypoint_statuses,
 )
 from tm_tui.core.teachmover import TeachMover
 
@@ -113,6 +116,41 @@ def test_example_round_trip_is_byte_identical(path, tmp_path):
     save_program(prog, out, PROFILE)
     assert out.read_bytes() == path.read_bytes()
     assert load_program(out, PROFILE) == prog
+
+
+@pytest.mark.parametrize("path", EXAMPLES, ids=lambda p: p.name)
+def test_example_passes_every_safety_check(path):
+    prog = load_program(path, PROFILE)
+    report = safety_report(PROFILE, prog)
+    assert report.ok, report.lines()
+    assert loop_check(PROFILE, prog).ok
+    assert waypoint_statuses(report) == ["ok"] * len(prog)
+    # physically plausible: the tip stays above the table and within the arm's reach
+    for wp in prog.waypoints:
+        x, y, z, _, _ = pose_of(wp, ARM)
+        assert z >= 10 and math.hypot(x, y) <= 455
+
+
+def test_statuses_say_what_is_wrong_with_a_waypoint_and_the_move_into_it():
+    prog = small_program().with_waypoints(
+        [Waypoint.home(), Waypoint((0, -35, 0, -55, 0), 0, None, "in the table")]
+    )
+    status = waypoint_statuses(safety_report(PROFILE, prog))
+    assert status[0] == "ok"
+    assert status[1].startswith("move here: collision:") and "; collision:" in status[1]
+
+
+def test_the_core_program_modules_import_nothing_heavy():
+    import subprocess
+    import sys
+
+    code = (
+        "import sys; import tm_tui.core.program, tm_tui.core.journal, tm_tui.core.plan; "
+        "print(' '.join(sorted(sys.modules)))"
+    )
+    mods = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    heavy = {"textual", "serial", "rich", "plotext", "tomli_w"}
+    assert not {m.split(".")[0] for m in mods.stdout.split()} & heavy
 
 
 @st.composite

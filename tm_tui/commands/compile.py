@@ -51,10 +51,10 @@ def run(args: argparse.Namespace) -> int:
         return fail_usage(str(exc))
     profile, program, report = checked.profile, checked.program, checked.report
     if args.csv:
-        from tm_tui.core.program import program_csv
+        from tm_tui.core.program import program_csv, waypoint_statuses
         from tm_tui.core.teachmover import TeachMover
 
-        statuses = [r.message if r.kind != "ok" else "ok" for r in report.waypoints]
+        statuses = waypoint_statuses(report)
         sys.stdout.write(program_csv(program, TeachMover(profile), statuses))
         return EXIT_OK
     if not checked.ok:

@@ -329,6 +329,20 @@ def safety_report(
     return check_program(profile, rows, tuple(start_q_deg), start_grip_mm)
 
 
+def waypoint_statuses(report) -> list[str]:
+    """One status text per waypoint from a safety ``ProgramReport`` (the grid's and the CSV's
+    status column): "ok", or what is wrong with the waypoint and with the move into it."""
+    out = []
+    for way, move in zip(report.waypoints, report.segments, strict=True):
+        problems = []
+        if not move.ok:
+            problems.append(f"move here: {move.kind}: {move.message}")
+        if not way.ok:
+            problems.append(f"{way.kind}: {way.message}")
+        out.append("; ".join(problems) or "ok")
+    return out
+
+
 def loop_check(profile: ArmProfile, program: Program):
     """The safety verdict (a ``SafetyResult``) on the move from the last waypoint back to
     waypoint 1: MODE+RUN loops a stored program, and the next online run starts by going home
