@@ -397,7 +397,7 @@ def program_from_dict(
                 raise fail(dotted, why)
         return value
 
-    default_name = Path(str(path)).stem if path else "untitled"
+    default_name = "untitled" if str(path).startswith("<") else Path(str(path)).stem
     name = get(data, "name", str, "", default_name)
     description = get(data, "description", str, "", "")
     made_for = get(data, "profile", str, "", profile.name)
