@@ -143,6 +143,11 @@ def test_check_move_refuses_targets_out_of_range():
     with pytest.raises(JointLimitError) as info:
         check_move(P, steps_from_joints(P, HOME, 0), target)
     assert info.value.joint == "shoulder" and "the target is out of range" in str(info.value)
+    # an arm standing past a limit (jogged there with the pendant) may be brought back in
+    beyond = steps_from_joints(P, (0, 145, -90, 0, 0), 0, check=False)
+    check_move(P, beyond, steps_from_joints(P, (0, 140, -90, 0, 0), 0))
+    with pytest.raises(JointLimitError, match="the start is out of range: shoulder"):
+        check_move(P, beyond, steps_from_joints(P, (0, 140, -90, 0, 0), 0), from_actual=False)
     with pytest.raises(StepRangeError, match="32767"):
         check_move(P, (0,) * 6, (0, 0, 0, 0, 0, 40000))
     with pytest.raises(ValueError, match="six motor counts"):
@@ -185,6 +190,9 @@ def test_an_arm_already_in_the_margin_may_move_out_but_not_deeper():
     assert down.kind == "collision" and "may only lessen that" in down.message
     # the same start is not excused when planning: it is not where the arm stands
     assert not check_segment(P, stuck, 0, hand_down(250, 30.0), 0)
+    planned = steps_from_joints(P, hand_down(250, 30.0), 0)
+    with pytest.raises(CollisionError, match="at the start of the move"):
+        check_move(P, here, planned, from_actual=False)
 
 
 # --- programs ------------------------------------------------------------------------------------

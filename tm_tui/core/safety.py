@@ -937,10 +937,16 @@ def check_segment(
 
 
 def check_steps(
-    profile: ArmProfile, start_steps: Sequence[int], end_steps: Sequence[int]
+    profile: ArmProfile,
+    start_steps: Sequence[int],
+    end_steps: Sequence[int],
+    *,
+    from_actual: bool = True,
 ) -> SafetyResult:
     """``check_move`` as a result: the move between two sets of motor counters (as @READ gives
-    them), starting where the arm actually stands."""
+    them). By default the start is where the arm actually stands (see ``check_segment``);
+    ``from_actual=False`` holds the start to every rule too (a move between two planned steps).
+    """
     if len(start_steps) != MOTORS or len(end_steps) != MOTORS:
         raise ValueError("expected six motor counts for the start and for the target")
     m = _model(profile)
@@ -958,21 +964,31 @@ def check_steps(
     S = np.array([start_steps, end_steps], float)
     Q, G = joints_from_steps_batch(profile, S)
     # a target rounded to whole half-steps may read back a hair past a limit it was set on
-    v = _limit_violation(m, Q[1], float(G[1]), m.quantum_deg, m.quantum_mm + GRIP_TOL_MM)
-    if v is not None:
-        return _limit_result(v, "the target is out of range: ", Q[1], G[1], 1.0)
+    ends = ((1, "the target"),) if from_actual else ((0, "the start"), (1, "the target"))
+    for i, where in ends:
+        v = _limit_violation(m, Q[i], float(G[i]), m.quantum_deg, m.quantum_mm + GRIP_TOL_MM)
+        if v is not None:
+            return _limit_result(v, f"{where} is out of range: ", Q[i], G[i], float(i))
     n = _sample_count(m, Q[0], Q[1], float(G[0]), float(G[1]))
-    return _sweep(m, S[0], S[1], n, True)
+    return _sweep(m, S[0], S[1], n, from_actual)
 
 
-def check_move(profile: ArmProfile, start_steps: Sequence[int], end_steps: Sequence[int]) -> None:
+def check_move(
+    profile: ArmProfile,
+    start_steps: Sequence[int],
+    end_steps: Sequence[int],
+    *,
+    from_actual: bool = True,
+) -> None:
     """Raise ``CollisionError`` / ``JointLimitError`` / ``StepRangeError`` (with the reason, and
     the ``SafetyResult`` as ``.result``) if moving the arm from its actual counters
     ``start_steps`` to ``end_steps`` is unsafe; return None if it is safe.
 
-    This is what the protocol layer calls before any move reaches the wire.
+    This is what the protocol layer calls before any move reaches the wire. From where the arm
+    actually stands, a collision it is already in may lessen but not deepen (so it can always
+    be moved out); pass ``from_actual=False`` for a move between two planned steps.
     """
-    check_steps(profile, start_steps, end_steps).raise_if_unsafe()
+    check_steps(profile, start_steps, end_steps, from_actual=from_actual).raise_if_unsafe()
 
 
 # --- programs ----------------------------------------------------------------------------------
