@@ -52,11 +52,13 @@ class RecordingCheck:
 
     def __init__(self) -> None:
         self.moves: list[tuple[tuple[int, ...], tuple[int, ...]]] = []
+        self.from_actual: list[bool] = []
         self.refuse: Exception | None = None
         self.refuse_at: int | None = None
 
-    def __call__(self, start, end) -> None:
+    def __call__(self, start, end, *, from_actual: bool) -> None:
         self.moves.append((tuple(start), tuple(end)))
+        self.from_actual.append(from_actual)
         if self.refuse is not None and (
             self.refuse_at is None or len(self.moves) - 1 == self.refuse_at
         ):

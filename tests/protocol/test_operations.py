@@ -73,7 +73,7 @@ def test_speed_outside_the_range_is_clamped_with_a_warning(ops, wire, link, prof
         ops.move_to((5, 0, 0, 0, 0), 0, speed=250)
     assert wire.sent()[-1].startswith(b"@STEP 240,")
     said = []
-    quiet = ArmOperations(link, profile, lambda a, b: None, on_warning=said.append)
+    quiet = ArmOperations(link, profile, lambda a, b, **_: None, on_warning=said.append)
     quiet.move_to((0, 0, 0, 0, 0), 0, speed=-3)
     assert "using 0" in said[0] and wire.sent()[-1].startswith(b"@STEP 0,")
 
@@ -246,7 +246,7 @@ def test_zero_here_symbol_delay_pendant_outputs(server, ops, wire):
 
 def fault_ops(link, profile):
     return ArmOperations(
-        link, profile, lambda a, b: None, timing=Timing(margin_s=0.2, time_scale=1 / SPEEDUP)
+        link, profile, lambda a, b, **_: None, timing=Timing(margin_s=0.2, time_scale=1 / SPEEDUP)
     )
 
 
@@ -294,3 +294,21 @@ def test_the_move_timeout_grows_with_the_move(ops, profile):
     # 2000 half-steps at 500/s = 4 s, x1.5, + wire time (27 bytes at 9600) + 1 s margin
     assert t == pytest.approx(4 * 1.5 + 27 * 10 / 9600 + 1.0, rel=1e-3)
     assert short < long
+
+
+def test_by_default_every_move_goes_through_the_real_safety_check(server, link, wire, profile):
+    """No check given: the profile's collision model guards the wire."""
+    ops = ArmOperations(link, profile, timing=Timing(margin_s=0.3, time_scale=1 / SPEEDUP))
+    # shoulder down, elbow folded: the hand would go through the table
+    with pytest.raises(CollisionError, match="table"):
+        ops.move_to((0, -20, -120, -60, 0), 0)
+    assert wire.sent() == [b"@READ\r"] and server.arm.counters == (0,) * 6
+    safe = ops.move_to((20, 30, -40, -20, 0), 10)
+    assert server.arm.counters == safe.steps
+
+
+def test_only_the_first_move_of_a_sequence_starts_from_the_actual_pose(ops, check, profile):
+    ops.run_sequence([WP((10, 20, -30, 0, 0), 0), WP((0, 40, -60, 0, 0), 5)])
+    assert check.from_actual == [True, False, False]
+    ops.download([WP((10, 20, -30, 0, 0), 0), WP((0, 40, -60, 0, 0), 5)])
+    assert check.from_actual[3:] == [False, False, False]

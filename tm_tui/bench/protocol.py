@@ -46,7 +46,7 @@ def download_figures(repeat: int) -> list[Figure]:
     times, limits = [], []
     server = start_virtual_arm(profile, line_rate=True, baud=BAUD)
     with server, Link.open(server.port, BAUD) as link:
-        ops = ArmOperations(link, profile, lambda start, end: None)
+        ops = ArmOperations(link, profile, lambda start, end, **_: None)
         for _ in range(repeat):
             server.arm.clear_memory()
             report = ops.download(wps)

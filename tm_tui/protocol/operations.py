@@ -15,6 +15,7 @@ at once: nothing further is sent.
 from __future__ import annotations
 
 import threading
+from functools import partial
 import time
 import warnings
 from collections.abc import Callable, Sequence
@@ -29,10 +30,12 @@ from tm_tui.protocol.commands import QWriteRecord, ReadReply, SpeedClampWarning
 from tm_tui.protocol.errors import LinkTimeoutError, ProgramMemoryError
 from tm_tui.protocol.link import Link
 
-MoveCheck = Callable[[Sequence[int], Sequence[int]], None]
-"""``check(start_steps, end_steps)``: absolute counters (6 ints each) before and after one move;
-raises ``CollisionError`` or ``JointLimitError`` to refuse it (``core.safety.check_move`` with
-the profile bound)."""
+MoveCheck = Callable[..., None]
+"""``check(start_steps, end_steps, *, from_actual)``: absolute counters (6 ints each) before and
+after one move; raises ``CollisionError`` or ``JointLimitError`` to refuse it. ``from_actual`` is
+True when the start is where the arm really stands (read from it), False for a planned start
+(the next move of a sequence or a stored program), which is held to every rule.
+The default is ``core.safety.check_move`` with the profile bound."""
 
 Progress = Callable[[int, int], None]
 """``progress(done, total)``, called after each move (or each step written)."""
@@ -129,13 +132,17 @@ class ArmOperations:
         self,
         link: Link,
         profile: ArmProfile,
-        check: MoveCheck,
+        check: MoveCheck | None = None,
         *,
         timing: Timing | None = None,
         on_warning: Callable[[str], None] | None = None,
     ):
         self.link = link
         self.profile = profile
+        if check is None:
+            from tm_tui.core.safety import check_move
+
+            check = partial(check_move, profile)
         self.check = check
         self.timing = timing or Timing()
         self.on_warning = on_warning
@@ -178,9 +185,11 @@ class ArmOperations:
         wire += reply_bytes * self.char_delay_ms / 1000.0  # @DELAY slows every reply character
         return wire + move_s * t.move_factor * t.time_scale + t.margin_s
 
-    def _check(self, start: Sequence[int], end: Sequence[int], what: str) -> None:
+    def _check(
+        self, start: Sequence[int], end: Sequence[int], what: str, *, from_actual: bool = False
+    ) -> None:
         try:
-            self.check(tuple(start), tuple(end))
+            self.check(tuple(start), tuple(end), from_actual=from_actual)
         except TmTuiError as exc:
             _refuse_note(exc, what)
             raise
@@ -257,7 +266,7 @@ class ArmOperations:
         target = tuple(int(t) for t in target)
         with self._lock:
             here = self.read_position() if start is None else self.position_of(start)
-            self._check(here.steps, target, "the move")
+            self._check(here.steps, target, "the move", from_actual=True)
             line = cmd.encode_step(
                 sp,
                 relative_steps(target, here.steps),
@@ -303,7 +312,7 @@ class ArmOperations:
             here = self.read_position()
             chain = [here.steps, *targets]
             for i in range(total):
-                self._check(chain[i], chain[i + 1], names[i])
+                self._check(chain[i], chain[i + 1], names[i], from_actual=i == 0)
             lines = [
                 cmd.encode_step(
                     speeds[i],
@@ -406,7 +415,7 @@ class ArmOperations:
             chain = [here.steps, *(r.positions for r in program)]
             move_s = 0.0
             for i, r in enumerate(program):
-                self._check(chain[i], chain[i + 1], f"stored step {r.step}")
+                self._check(chain[i], chain[i + 1], f"stored step {r.step}", from_actual=i == 0)
                 move_s += self.move_seconds(chain[i], chain[i + 1], r.speed)
             line = cmd.encode_run(self.symbol)
             self._status(line, self.timeout(line, STATUS_BYTES, move_s))
@@ -420,7 +429,7 @@ class ArmOperations:
             here = self.read_position()
             closed = list(here.steps)
             closed[5] = min(closed[5], closed[2])  # opening 0: the furthest it can go
-            self._check(here.steps, closed, "closing the gripper")
+            self._check(here.steps, closed, "closing the gripper", from_actual=True)
             line = cmd.encode_close(self.symbol)
             move_s = self.move_seconds(here.steps, closed, self.profile.speed.default)
             lines = self.link.transact(

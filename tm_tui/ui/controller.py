@@ -174,7 +174,7 @@ class ArmController:
                 self.server = start_virtual_arm(self.profile, speedup=self.speedup)
                 device = self.server.port
             self.link = Link.open(device, self.baud, exclusive=True)
-            self.ops = ArmOperations(self.link, self.profile, check=True)
+            self.ops = ArmOperations(self.link, self.profile)  # the profile's safety check
             q_deg, grip = self._read_pose()
         except Exception as exc:  # a port that will not open: say why, stay disconnected
             self._tell(Connection(self.kind, self.port or "", ArmState.ERROR, _why(exc)))
