@@ -15,11 +15,11 @@ at once: nothing further is sent.
 from __future__ import annotations
 
 import threading
-from functools import partial
 import time
 import warnings
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
+from functools import partial
 from typing import Protocol
 
 from tm_tui.core.arm import ArmProfile
