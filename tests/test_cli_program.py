@@ -225,6 +225,14 @@ def test_send_goes_home_first_from_wherever_the_arm_stands(arm):
     assert arm.arm.counters == plan_moves(PROFILE, program)[-1].target
 
 
+def test_send_refuses_when_the_way_home_from_where_the_arm_stands_collides(arm):
+    # the arm was left low and folded: going straight home would drag the wrist on the table
+    arm.arm.counters = steps_from_joints(PROFILE, (8.2, 6, -121.1, 88.8, 0), 10)
+    proc = tm("send", PICK, "--port", arm.port, ok=(1,))
+    assert "below the table" in proc.stderr and "nothing was sent" in proc.stderr
+    assert sent(arm, b"STEP") == [] and sent(arm, b"READ")  # it looked, and moved nothing
+
+
 def test_send_offline_downloads_verifies_and_runs(arm):
     path = ROOT / "programs" / "waypoints" / "stack_three_blocks.toml"
     program = load_program(path, PROFILE)

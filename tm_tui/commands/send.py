@@ -94,7 +94,6 @@ def run(args: argparse.Namespace) -> int:
     from tm_tui.core.errors import TmTuiError
     from tm_tui.core.plan import plan_moves
     from tm_tui.core.program import ProgramTooLongError, check_fits_memory
-    from tm_tui.core.safety import check_move
     from tm_tui.protocol.link import Link
     from tm_tui.protocol.operations import ArmOperations
 
@@ -131,12 +130,8 @@ def run(args: argparse.Namespace) -> int:
         warn(str(exc))
         return EXIT_FAILED
     with link:
-        ops = ArmOperations(
-            link,
-            profile,
-            lambda start, end: check_move(profile, start, end),
-            on_warning=warn,
-        )
+        # the default check is core.safety.check_move for this profile, on every move
+        ops = ArmOperations(link, profile, on_warning=warn)
         try:
             if args.offline:
                 return _download(ops, program, rows, args)
