@@ -148,7 +148,7 @@ async def test_record_home_and_help():
         s = app.session
         await pilot.press("2", "right", "r", "h", "r")
         assert [w.q_deg[1] for w in s.waypoints] == [0.5, 0.0]
-        assert "recorded waypoint 2" in s.message.text
+        assert "recorded waypoint 3" in s.message.text  # 1 is home
         await pilot.press("f1")
         assert isinstance(app.screen, HelpScreen)
         rows = [r for _, section in app.screen.rows() for r in section]

@@ -26,10 +26,15 @@ from typing import TYPE_CHECKING, Protocol
 
 from tm_tui.core.arm import ArmProfile, default_profile
 from tm_tui.core.errors import UnreachableError
+from tm_tui.core.program import Waypoint  # the program model's row: q_deg, grip_mm, speed, note
 from tm_tui.core.teachmover import Pose, TeachMover
 
 if TYPE_CHECKING:
     from collections.abc import Iterable
+    from pathlib import Path
+
+    from tm_tui.core.journal import Journal
+    from tm_tui.core.program import Program, ProgramEditor
 
 # topics observers hear about
 POSE = "pose"  # model joints / grip changed
@@ -37,7 +42,8 @@ TARGET = "target"  # target or its status changed
 SETTINGS = "settings"  # step size, IK branch preference, live link, display options
 CONNECTION = "connection"  # connection kind / arm state / its message
 ACTUAL = "actual"  # the arm's actual pose (ghost)
-WAYPOINTS = "waypoints"
+WAYPOINTS = "waypoints"  # the open program: its rows, file, saved state
+STOP = "stop"  # Esc: the emergency stop (animations and runs end)
 MESSAGE = "message"  # the latest status line for the user
 
 AXES = ("x", "y", "z", "pitch", "roll")
@@ -126,16 +132,6 @@ class Connection:
 
 
 @dataclass(frozen=True)
-class Waypoint:
-    """A recorded pose: joints (deg), grip (mm), speed of the move to it (None: default)."""
-
-    q_deg: tuple[float, float, float, float, float]
-    grip_mm: float = 0.0
-    speed: int | None = None
-    note: str = ""
-
-
-@dataclass(frozen=True)
 class Message:
     text: str
     level: str = "info"  # info, warning, error
@@ -201,7 +197,8 @@ class Session:
         self._triads = False
         self._connection = Connection()
         self._actual: tuple[tuple[float, ...], float] | None = None  # (q_deg, grip_mm)
-        self._waypoints: list[Waypoint] = []
+        self._program: ProgramEditor | None = None  # made on first use (waypoints section)
+        self._journal: Journal | None = None
         self._message = Message("")
         self._port: ArmPort | None = None
         self.speed = self.profile.speed.default
@@ -299,10 +296,6 @@ class Session:
         q_deg, grip = self._actual
         dq = max(abs(a - b) for a, b in zip(q_deg, self.q_deg, strict=True))
         return dq > 0.25 or abs(grip - self._grip) > 0.5
-
-    @property
-    def waypoints(self) -> tuple[Waypoint, ...]:
-        return tuple(self._waypoints)
 
     @property
     def message(self) -> Message:
@@ -524,20 +517,118 @@ class Session:
         self._changed(SETTINGS)
         return self._triads
 
-    # --- waypoints -----------------------------------------------------------------------------
+    # --- the program (waypoints) ---------------------------------------------------------------
+    #
+    # The session owns the open program: a core ``ProgramEditor`` (every edit validated and
+    # undoable) and its ``Journal`` (every edit fsynced to disk, so a crash loses nothing). The
+    # Command pane's ``r`` and the Waypoints grid edit the same editor; observers hear WAYPOINTS.
+
+    @property
+    def editor(self) -> ProgramEditor:
+        """The open program's editor (an untitled program holding home until one is opened)."""
+        if self._program is None:
+            from tm_tui.core.program import ProgramEditor
+
+            self.use_editor(ProgramEditor.untitled(self.profile))
+        assert self._program is not None
+        return self._program
+
+    @property
+    def program(self) -> Program:
+        return self.editor.program
+
+    @property
+    def journal(self) -> Journal | None:
+        return self._journal
+
+    @property
+    def waypoints(self) -> tuple[Waypoint, ...]:
+        """The positions after waypoint 1 (home), in order: what ``run_sequence`` takes (it
+        goes home first by itself)."""
+        return self.program.waypoints[1:]
+
+    def use_editor(self, editor: ProgramEditor, journal: Journal | None = None) -> None:
+        """Make ``editor`` the open program, journaled (by ``journal``, already attached, or a
+        new one). The previous program's journal is released first: see ``end_program``."""
+        from tm_tui.core.journal import Journal
+
+        self.end_program()
+        self._program = editor
+        if journal is None:
+            journal = Journal(editor.path)
+            journal.attach(editor, on_problem=lambda text: self.say(text, "warning"))
+        self._journal = journal
+        editor.subscribe(self._program_changed)
+        self._changed(WAYPOINTS)
+
+    def _program_changed(self, kind: str, change, program) -> None:
+        if self._journal is not None and self._journal.problem and kind != "saved":
+            self.say(self._journal.problem, "warning")
+        self._changed(WAYPOINTS)
+
+    def end_program(self, keep_unsaved: bool = True) -> None:
+        """Close the open program's journal: kept for recovery when the program has unsaved
+        changes and ``keep_unsaved``, removed otherwise (the changes are then thrown away)."""
+        editor, journal = self._program, self._journal
+        self._program = self._journal = None
+        if journal is not None:
+            if editor is not None and editor.dirty and keep_unsaved:
+                journal.close()
+            else:
+                journal.discard()
+
+    def new_program(self, name: str = "untitled") -> None:
+        from tm_tui.core.program import ProgramEditor
+
+        self.use_editor(ProgramEditor.untitled(self.profile, name))
+        self.say("a new program: waypoint 1 is home")
+
+    def open_program(self, path: str | Path) -> None:
+        """Open a program file; raises ``ProgramFileError`` (the file, line and key) and keeps
+        the open program when it cannot."""
+        from tm_tui.core.program import ProgramEditor
+
+        editor = ProgramEditor.open(path, self.profile)
+        self.use_editor(editor)
+        n = len(editor.program.waypoints)
+        self.say(f"opened {editor.path} ({n} waypoint{'s' * (n != 1)})")
+
+    def save_program(self, path: str | Path | None = None) -> Path:
+        """Save atomically (to ``path`` or the program's file); the journal then goes. Raises
+        ``ProgramEditError`` (no file yet, an invalid program) or ``OSError`` and writes
+        nothing then."""
+        target = self.editor.save(path)
+        self.say(f"saved {target}")
+        return target
 
     def record_waypoint(self, note: str = "") -> Waypoint:
-        """Append the model's current pose as a waypoint (the report's Set Waypoint)."""
-        wp = Waypoint(tuple(round(v, 4) for v in self.q_deg), round(self._grip, 4), None, note)
-        self._waypoints.append(wp)
+        """Append the model's current pose to the program (the report's Set Waypoint)."""
+        from tm_tui.core.program import ProgramEditError
+
+        wp = Waypoint(tuple(self.q_deg), self._grip, None, note)
         with self.batch():
-            self._changed(WAYPOINTS)
-            self.say(f"recorded waypoint {len(self._waypoints)}")
+            try:
+                self.editor.add(wp)
+            except ProgramEditError as exc:
+                self.say(f"not recorded: {exc}", "warning")
+            else:
+                self.say(f"recorded waypoint {len(self.program.waypoints)}")
         return wp
 
     def set_waypoints(self, waypoints: Iterable[Waypoint]) -> None:
-        self._waypoints = list(waypoints)
-        self._changed(WAYPOINTS)
+        """Replace every position after home, as one undoable edit."""
+        program = self.program.with_waypoints([self.program.waypoints[0], *waypoints])
+        self.editor.replace_program(program, "replace the waypoints")
+
+    def preview_pose(self, q_deg: Sequence[float], grip_mm: float) -> None:
+        """Show a pose on the model without checking or sending it (an animation of a checked
+        program): the views follow, the arm does not, even with the live link on."""
+        with self.batch():
+            self._q = tuple(math.radians(v) for v in q_deg)
+            self._grip = float(grip_mm)
+            self._branch = self._branch_of(self._q)
+            self._target = self._target_at_pose()
+            self._changed(POSE, TARGET)
 
     # --- the arm -------------------------------------------------------------------------------
 
@@ -630,6 +721,7 @@ class Session:
                 self._changed(SETTINGS)
             if self._port is not None:
                 self._port.stop()
+            self._pending.add(STOP)
             self.say(
                 "STOPPED: waiting moves dropped, live link off; the arm stays where it is", "error"
             )
