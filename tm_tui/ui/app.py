@@ -210,13 +210,25 @@ class TmTuiApp(App[int]):
             pass  # the app is closing: nobody is left to show it
 
     async def action_quit(self) -> None:
+        if self.session.unsaved_changes():  # the open program: save, discard or keep for later
+            from tm_tui.ui.waypoints_pane import ask_unsaved
+
+            pane = self.tab_widget("waypoints")
+            save = (lambda: pane.save(then=self._quit)) if pane is not None else self._quit
+            ask_unsaved(self, "quit", save, self._quit, keep=self._quit)
+            return
+        self._quit()
+
+    def _quit(self) -> None:
         if self.controller is not None:
             self.controller.close()
+        self.session.end_program()  # unsaved work stays journaled, offered at the next start
         self.exit(0)
 
     def on_unmount(self) -> None:
         if self.controller is not None:
             self.controller.close()
+        self.session.end_program()
 
     # --- tabs ----------------------------------------------------------------------------------
 

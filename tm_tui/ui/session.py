@@ -547,6 +547,18 @@ class Session:
         goes home first by itself)."""
         return self.program.waypoints[1:]
 
+    def unsaved_changes(self) -> bool:
+        """True when closing the program would lose edits: it differs from its file, or (never
+        saved) from a new program."""
+        editor = self._program
+        if editor is None:
+            return False
+        if editor.path is None and editor.saved_program is None:
+            from tm_tui.core.program import Program
+
+            return editor.program != Program.new(self.profile, editor.program.name)
+        return editor.dirty
+
     def use_editor(self, editor: ProgramEditor, journal: Journal | None = None) -> None:
         """Make ``editor`` the open program, journaled (by ``journal``, already attached, or a
         new one). The previous program's journal is released first: see ``end_program``."""

@@ -1,0 +1,101 @@
+"""A plotext chart of every joint angle (and the grip) across a program, the selected waypoint
+marked. plotext is imported the first time a chart is drawn, not when the app starts."""
+
+from __future__ import annotations
+
+from rich.text import Text
+from textual.widget import Widget
+
+from tm_tui.core.program import Program
+
+# (name, what the legend says, xterm-256 colour): one colour per series, the legend matches
+SERIES = (
+    ("trunk", "trunk", 12),
+    ("shoulder", "shoulder", 10),
+    ("elbow", "elbow", 9),
+    ("pitch", "pitch", 14),
+    ("roll", "roll", 13),
+    ("grip", "grip mm", 11),
+)
+
+
+def chart_text(program: Program, selected: int, width: int, height: int) -> Text:
+    """The chart as rich Text: a legend line, then a ``width`` x ``height - 1`` plot."""
+    import plotext as plt  # ~0.15 s to import: only when a chart is first drawn
+
+    legend = Text(no_wrap=True, overflow="ellipsis")
+    for _, label, colour in SERIES:
+        legend.append("━" + label, f"color({colour})")
+        legend.append(" ")
+    if width >= 70:
+        legend.append(" (deg) by waypoint", "dim")
+    if selected >= 0:
+        legend.append(f" ┃{selected + 1}", "bold")
+    n = len(program.waypoints)
+    out = Text(no_wrap=True, overflow="crop")
+    out.append_text(legend)
+    out.append("\n")
+    if n < 2:
+        out.append("\nadd waypoints to see how each joint moves", "dim")
+        return out
+    xs = list(range(1, n + 1))
+    columns = {
+        "trunk": [w.q_deg[0] for w in program.waypoints],
+        "shoulder": [w.q_deg[1] for w in program.waypoints],
+        "elbow": [w.q_deg[2] for w in program.waypoints],
+        "pitch": [w.q_deg[3] for w in program.waypoints],
+        "roll": [w.q_deg[4] for w in program.waypoints],
+        "grip": [w.grip_mm for w in program.waypoints],
+    }
+    fig = plt.figure
+    fig.clear()
+    plt.terminal.limit(False, False)  # the size is ours, not the terminal's
+    fig.plot_size(max(width, 20), max(height - 1, 4))
+    fig.theme("simple")  # no background colours: it sits on the app's theme
+    for name, _, colour in SERIES:
+        marker = plt.marker("braille", pixel=plt.pixel(foreground=colour))
+        fig.draw(fig.signal(xs, columns[name], marker=marker).lines())
+    if 0 <= selected < n:
+        lo = min(min(v) for v in columns.values())
+        hi = max(max(v) for v in columns.values())
+        mark = plt.marker("braille", pixel=plt.pixel(foreground=15))
+        fig.draw(fig.signal([selected + 1, selected + 1], [lo, hi], marker=mark).lines())
+    if n <= max(width - 8, 8) // 3:
+        fig.ruler("x").ticks(xs)
+    out.append_text(Text.from_ansi(fig.build().string(), no_wrap=True))
+    return out
+
+
+class JointChart(Widget):
+    """The chart, redrawn only when the program, the selected row or the size changes."""
+
+    DEFAULT_CSS = """
+    JointChart {
+        height: 1fr;
+    }
+    """
+
+    def __init__(self, *, id: str | None = None) -> None:
+        super().__init__(id=id)
+        self.program: Program | None = None
+        self.selected = -1
+        self._key: tuple | None = None
+        self._text = Text()
+        self.builds = 0  # how many times plotext drew (tests and the benchmark read it)
+
+    def show(self, program: Program, selected: int) -> None:
+        if program is self.program and selected == self.selected:
+            return
+        self.program, self.selected = program, selected
+        self.refresh()
+
+    def render(self) -> Text:
+        w, h = self.size
+        if self.program is None or w < 20 or h < 4:
+            return Text()
+        key = (self.program, self.selected, w, h)
+        if key != self._key:
+            self._key = key
+            self._text = chart_text(self.program, self.selected, w, h)
+            self.builds += 1
+        return self._text
