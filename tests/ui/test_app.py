@@ -192,9 +192,9 @@ async def test_tabs_switch_with_function_keys_and_back():
     app = app_offline()
     async with app.run_test(size=(80, 24)) as pilot:
         await pilot.press("f4")
-        assert app.query_one("#tabs").active == "waypoints"
+        assert app.active_tab == "waypoints"
         await pilot.press("f2")
-        assert app.query_one("#tabs").active == "command"
+        assert app.active_tab == "command"
         assert app.query_one(CommandPane).has_focus
 
 

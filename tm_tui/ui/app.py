@@ -9,17 +9,21 @@ disconnected, with the reason in the header.
 from __future__ import annotations
 
 import argparse
+import os
 import threading
 import time
 from collections.abc import Callable, Iterable
 from functools import partial
+from pathlib import Path
 
 from rich.text import Text
 from textual.app import App, ComposeResult, SystemCommand
 from textual.binding import Binding
+from textual.containers import Container
+from textual.lazy import Lazy
 from textual.screen import Screen
 from textual.widget import Widget
-from textual.widgets import Footer, TabbedContent, TabPane
+from textual.widgets import ContentSwitcher, Footer, Tab, Tabs
 
 from tm_tui.core.arm import ArmProfile, default_profile
 from tm_tui.ui.command_pane import CommandPane
@@ -29,6 +33,7 @@ from tm_tui.ui.serial_pane import SerialPane
 from tm_tui.ui.session import CONNECTION, MESSAGE, SETTINGS, ArmState, Session
 from tm_tui.ui.waypoints_pane import WaypointsPane
 
+FIRST_FRAME_ENV = "TM_TUI_FIRST_FRAME_FILE"
 # (tab id, title, key) in tab order
 TABS = (
     ("command", "Command", "f2"),
@@ -96,7 +101,7 @@ class SessionHeader(Widget):
 class TmTuiApp(App[int]):
     """The TeachMover workbench."""
 
-    CSS_PATH = "app.tcss"
+    CSS_PATH = Path(__file__).with_name("app.tcss")  # also right for subclasses elsewhere
     TITLE = "tm-tui"
     HORIZONTAL_BREAKPOINTS = [(0, "-narrow"), (110, "-wide")]
     VERTICAL_BREAKPOINTS = [(0, "-short"), (34, "-tall")]
@@ -153,21 +158,27 @@ class TmTuiApp(App[int]):
         self.controller = None  # the ArmController, made when the app starts connecting
         self._connect = connect
         self.first_frame_s: float | None = None
+        self.panes: dict[str, Widget] = {}
 
     # --- layout --------------------------------------------------------------------------------
 
     def compose(self) -> ComposeResult:
         yield SessionHeader(self.session, ascii=self.ascii, id="session-header")
-        with TabbedContent(id="tabs", initial="command"):
-            with TabPane("Command", id="command"):
-                yield CommandPane(self.session, ascii=self.ascii, id="command-pane")
-            with TabPane("D-H Assist", id="dh"):
-                yield DHAssistPane()
-            with TabPane("Waypoints", id="waypoints"):
-                yield WaypointsPane()
-            with TabPane("Serial", id="serial"):
-                yield SerialPane()
-        yield Footer()
+        self.panes = {
+            "command": CommandPane(self.session, ascii=self.ascii, id="command-pane"),
+            "dh": DHAssistPane(),
+            "waypoints": WaypointsPane(),
+            "serial": SerialPane(),
+        }
+        # Tabs + ContentSwitcher rather than TabbedContent: the same thing, a third of the
+        # start-up cost (the first frame matters on a slow classroom PC)
+        yield Tabs(*[Tab(title, id=f"tab-{tab}") for tab, title, _ in TABS], id="tabs")
+        with ContentSwitcher(initial="command", id="panes"):
+            for tab, _, _ in TABS:
+                with Container(id=tab, classes="tab-pane"):
+                    # the hidden panes mount just after the first frame, so it comes sooner
+                    yield self.panes[tab] if tab == "command" else Lazy(self.panes[tab])
+        yield Lazy(Footer())  # the key list follows the first frame by a moment
 
     def on_mount(self) -> None:
         if self.ascii:
@@ -178,6 +189,10 @@ class TmTuiApp(App[int]):
 
     def _first_frame(self) -> None:
         self.first_frame_s = time.perf_counter() - self.started
+        marker = os.environ.get(FIRST_FRAME_ENV)
+        if marker:  # `tm-tui bench` times the start from outside (monotonic clock, shared)
+            with open(marker, "w") as f:
+                f.write(repr(time.monotonic()))
         if self._connect:
             self.start_controller()
 
@@ -218,20 +233,36 @@ class TmTuiApp(App[int]):
         if self.controller is not None:
             self.controller.close()
 
+    ASCII_KEYS = {"←": "<-", "→": "->", "↑": "up", "↓": "dn", "⏎": "enter"}
+
+    def get_key_display(self, binding: Binding) -> str:
+        text = super().get_key_display(binding)
+        if self.ascii:
+            for uni, plain in self.ASCII_KEYS.items():
+                text = text.replace(uni, plain)
+        return text
+
     # --- tabs ----------------------------------------------------------------------------------
 
-    def action_show_tab(self, tab: str) -> None:
-        self.query_one(TabbedContent).active = tab
-        self._focus_tab(tab)
+    @property
+    def active_tab(self) -> str:
+        return self.query_one(ContentSwitcher).current or "command"
 
-    def on_tabbed_content_tab_activated(self, event: TabbedContent.TabActivated) -> None:
-        self._focus_tab(event.pane.id or "")
+    def action_show_tab(self, tab: str) -> None:
+        self.query_one(Tabs).active = f"tab-{tab}"
+
+    def on_tabs_tab_activated(self, event: Tabs.TabActivated) -> None:
+        tab = (event.tab.id or "tab-command").removeprefix("tab-")
+        self.query_one(ContentSwitcher).current = tab
+        self._focus_tab(tab)
 
     def _focus_tab(self, tab: str) -> None:
         pane = self.tab_widget(tab)
-        if pane is not None and pane.focusable:
+        if pane is None or not pane.is_mounted:
+            return
+        if pane.focusable:
             pane.focus()
-        elif pane is not None:
+        else:
             # a pane that does not take focus itself: its first focusable child
             for child in pane.query("*"):
                 if child.focusable:
@@ -239,11 +270,8 @@ class TmTuiApp(App[int]):
                     break
 
     def tab_widget(self, tab: str) -> Widget | None:
-        try:
-            tab_pane = self.query_one(f"TabPane#{tab}", TabPane)
-        except Exception:
-            return None
-        return tab_pane.children[0] if tab_pane.children else None
+        """The pane widget of a tab (mounted or about to be)."""
+        return self.panes.get(tab)
 
     # --- everywhere ----------------------------------------------------------------------------
 

@@ -115,9 +115,9 @@ class JointPanel(_RowsPanel):
     def render(self) -> Text:
         s = self.session
         width = self.size.width or 34
-        out = Text()
+        out = Text(no_wrap=True, overflow="ellipsis")
         out.append("Joints (FK)", "bold")
-        out.append("  1-6 select, ←→ jog" if not self.ascii else "  1-6 select, <- -> jog", "dim")
+        out.append("  1-6 select, ←→ jog" if not self.ascii else "  1-6, <- -> jog", "dim")
         q = s.q_deg
         deg = "deg" if self.ascii else "°"
         for i in range(JOINT_ROWS):
@@ -143,7 +143,7 @@ class CartesianPanel(_RowsPanel):
     def render(self) -> Text:
         s = self.session
         t = s.target
-        out = Text()
+        out = Text(no_wrap=True, overflow="ellipsis")
         out.append("Cartesian (IK)", "bold")
         out.append(f"  {s.branch}", "cyan")
         out.append(" [b]", "dim")
@@ -167,6 +167,10 @@ class TargetLine(Widget):
         super().__init__(id=id)
         self.session = session
         self.ascii = ascii
+
+    def line_count(self) -> int:
+        width = max(1, self.size.width or 38)
+        return sum(max(1, -(-len(line) // width)) for line in self.render().plain.split("\n"))
 
     def render(self) -> Text:
         s = self.session
@@ -371,6 +375,9 @@ class CommandPane(Widget, can_focus=True):
         self.selected = 0
         self.iso = Projection("iso")
         self.layout_name = "all"
+        self._scene_key: tuple | None = None
+        self._gauge_key: tuple | None = None
+        self._status_lines = 0
         self._unsubscribe = None
         self.views = {
             kind: ProjectedView(
@@ -431,38 +438,47 @@ class CommandPane(Widget, can_focus=True):
         self.sync()
 
     def sync(self) -> None:
-        """Bring every view and panel up to date with the session."""
+        """Bring every view and panel up to date with the session (only what changed)."""
         s = self.session
         t = s.target
         ghost = None
         if s.ghost_differs and s.actual is not None:
             q_deg, grip = s.actual
-            ghost = ([math.radians(v) for v in q_deg], grip)
-        scene = arm_scene.build_arm_scene(
-            s.arm,
-            s.q,
-            s.grip_mm,
-            target=t.xyz,
-            status=t.status.value,
-            ghost=ghost,
-            triads=s.triads,
-            iso_azimuth_deg=self.iso.azimuth,
-        )
-        self.views["lateral"].projection = Projection("lateral", heading=s.q[0])
-        self.views["iso"].projection = self.iso
-        for view in self.views.values():
-            view.set_scene(scene)
+            ghost = (tuple(math.radians(v) for v in q_deg), grip)
+        key = (s.q, s.grip_mm, t.xyz, t.status, ghost, s.triads, self.iso)
+        if key != self._scene_key:
+            self._scene_key = key
+            scene = arm_scene.build_arm_scene(
+                s.arm,
+                s.q,
+                s.grip_mm,
+                target=t.xyz,
+                status=t.status.value,
+                ghost=ghost,
+                triads=s.triads,
+                iso_azimuth_deg=self.iso.azimuth,
+            )
+            self.views["lateral"].projection = Projection("lateral", heading=s.q[0])
+            self.views["iso"].projection = self.iso
+            for view in self.views.values():
+                view.set_scene(scene)
         deg = "deg" if self.ascii else "°"
-        self.pitch_gauge.set_scene(arm_scene.pitch_gauge_scene(t.pitch))
-        self.pitch_gauge.title = f"pitch {t.pitch:.0f}{deg}"
-        self.roll_gauge.set_scene(
-            arm_scene.roll_grip_scene(t.roll, s.grip_mm, s.profile.grip.max_mm)
-        )
-        self.roll_gauge.title = f"roll {t.roll:.0f}{deg} grip {s.grip_mm:.0f}"
+        gauges = (round(t.pitch, 1), round(t.roll, 1), round(s.grip_mm, 1))
+        if gauges != self._gauge_key:
+            self._gauge_key = gauges
+            self.pitch_gauge.set_scene(arm_scene.pitch_gauge_scene(t.pitch))
+            self.pitch_gauge.title = f"pitch {t.pitch:.0f}{deg}"
+            self.roll_gauge.set_scene(
+                arm_scene.roll_grip_scene(t.roll, s.grip_mm, s.profile.grip.max_mm)
+            )
+            self.roll_gauge.title = f"roll {t.roll:.0f}{deg} grip {s.grip_mm:.0f}"
         for panel in (self.joint_panel, self.cartesian_panel):
             panel.selected = self.selected
             panel.refresh()
-        self.target_line.refresh(layout=True)
+        # the status may wrap onto more rows: a new layout only when its height changes
+        lines = self.target_line.line_count()
+        self.target_line.refresh(layout=lines != self._status_lines)
+        self._status_lines = lines
 
     # --- mouse ---------------------------------------------------------------------------------
 

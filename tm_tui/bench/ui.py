@@ -1,0 +1,197 @@
+"""UI figures: redraw of every view at 160x50, key press to updated screen, start to first
+frame, resident memory and idle CPU of a real ``tm-tui`` in a pseudo-terminal."""
+
+from __future__ import annotations
+
+import asyncio
+import fcntl
+import os
+import pty
+import select
+import statistics
+import struct
+import subprocess
+import sys
+import tempfile
+import termios
+import time
+from pathlib import Path
+
+from tm_tui.bench import Figure, median_time
+
+FIRST_FRAME_ENV = "TM_TUI_FIRST_FRAME_FILE"
+
+
+def run(quick: bool = False) -> list[Figure]:
+    figures = asyncio.run(_headless(quick))
+    figures += _real_terminal(quick)
+    return figures
+
+
+async def _headless(quick: bool) -> list[Figure]:
+    from tm_tui.ui.app import TmTuiApp
+    from tm_tui.ui.command_pane import CommandPane
+
+    app = TmTuiApp(connect=False)
+    figures = []
+    async with app.run_test(size=(160, 50)) as pilot:
+        await pilot.pause()
+        pane = app.query_one(CommandPane)
+        session = app.session
+        session.set_target(300, 0, 200, -30, 0)
+        await pilot.pause()
+        views = [*pane.views.values(), pane.pitch_gauge, pane.roll_gauge]
+
+        def redraw() -> None:
+            for v in views:
+                v.draw()
+
+        t = median_time(redraw, number=5 if quick else 20, repeat=5 if quick else 9)
+        figures.append(Figure("redraw all views at 160x50 (4 views + 2 gauges)", t * 1e3, "ms", 10))
+
+        def jog_and_redraw() -> None:
+            session.jog_axis("x", 0.5)
+            session.jog_axis("x", -0.5)
+            redraw()
+
+        t = median_time(jog_and_redraw, number=5 if quick else 20, repeat=5 if quick else 9)
+        figures.append(Figure("two jogs (IK, safety, scene) and one redraw", t * 1e3, "ms"))
+        figures.append(
+            Figure(
+                "key press to updated screen (headless, 160x50)",
+                await _key_latency(app, quick),
+                "ms",
+                33,
+            )
+        )
+    return figures
+
+
+async def _key_latency(app, quick: bool) -> float:
+    """Median time from a key event to the end of the frame that shows its effect, including
+    the encoding of that frame for the terminal (headless Textual skips only the write)."""
+    from textual import events
+    from textual._compositor import CompositorUpdate
+
+    frames: list[float] = []
+    original = app._display
+
+    def display(screen, renderable) -> None:
+        original(screen, renderable)
+        if isinstance(renderable, CompositorUpdate):
+            renderable.render_segments(app.console)
+            frames.append(time.perf_counter())
+
+    app._display = display
+    latencies = []
+    n = 8 if quick else 30
+    for i in range(n):
+        await asyncio.sleep(0.05)  # about key-repeat pace
+        frames.clear()
+        key = "x" if i % 2 == 0 else "X"
+        t0 = time.perf_counter()
+        app._driver.send_message(events.Key(key, key))
+        deadline = t0 + 1.0
+        while not frames and time.perf_counter() < deadline:
+            await asyncio.sleep(0.0005)
+        if frames:
+            latencies.append(frames[0] - t0)
+    app._display = original
+    return statistics.median(latencies) * 1e3 if latencies else float("nan")
+
+
+def _real_terminal(quick: bool) -> list[Figure]:
+    """Start ``python -m tm_tui`` in a 120x40 pty, as a user would, with the virtual arm."""
+    runs = 1 if quick else 3
+    first, rss, cpu = [], [], []
+    for i in range(runs):
+        f, r, c = _one_start(idle_seconds=2.0 if quick else 4.0, measure_idle=(i == runs - 1))
+        first.append(f)
+        rss.append(r)
+        if c is not None:
+            cpu.append(c)
+    figures = [
+        Figure("start to first frame (tm-tui in a pty)", statistics.median(first) * 1e3, "ms", 800),
+        Figure("resident memory after start (virtual arm up)", max(rss), "MB", 80),
+    ]
+    if cpu:
+        figures.append(Figure("idle CPU (virtual arm connected)", cpu[-1], "%", 1))
+    return figures
+
+
+def _one_start(idle_seconds: float, measure_idle: bool) -> tuple[float, float, float | None]:
+    root = Path(__file__).resolve().parents[2]
+    with tempfile.TemporaryDirectory() as tmp:
+        marker = Path(tmp) / "first-frame"
+        env = dict(os.environ, TERM="xterm-256color", COLUMNS="120", LINES="40")
+        env[FIRST_FRAME_ENV] = str(marker)
+        env["PYTHONPATH"] = str(root) + os.pathsep + env.get("PYTHONPATH", "")
+        master, slave = pty.openpty()
+        fcntl.ioctl(slave, termios.TIOCSWINSZ, struct.pack("HHHH", 40, 120, 0, 0))
+        t0 = time.monotonic()
+        proc = subprocess.Popen(
+            [sys.executable, "-m", "tm_tui"],
+            stdin=slave,
+            stdout=slave,
+            stderr=slave,
+            env=env,
+            cwd=root,
+            start_new_session=True,
+        )
+        os.close(slave)
+        try:
+            first = _wait_for_marker(master, marker, proc, 20.0)
+            first_s = first - t0
+            # let the virtual arm connect and the screen settle, then look at the process
+            _drain(master, 1.5)
+            rss = _rss_mb(proc.pid)
+            cpu = None
+            if measure_idle:
+                a = _cpu_seconds(proc.pid)
+                _drain(master, idle_seconds)
+                cpu = (_cpu_seconds(proc.pid) - a) / idle_seconds * 100
+            os.write(master, b"q")
+            _drain(master, 0.5)
+            proc.wait(timeout=5)
+        finally:
+            if proc.poll() is None:
+                proc.kill()
+                proc.wait()
+            os.close(master)
+    return first_s, rss, cpu
+
+
+def _drain(fd: int, seconds: float) -> None:
+    """Read (and drop) what the app writes for ``seconds``, as a terminal would."""
+    end = time.monotonic() + seconds
+    while (left := end - time.monotonic()) > 0:
+        r, _, _ = select.select([fd], [], [], left)
+        if r:
+            try:
+                os.read(fd, 65536)
+            except OSError:
+                return
+
+
+def _wait_for_marker(fd: int, marker: Path, proc, timeout: float) -> float:
+    end = time.monotonic() + timeout
+    while time.monotonic() < end:
+        _drain(fd, 0.01)
+        if marker.exists() and marker.read_text().strip():
+            return float(marker.read_text())
+        if proc.poll() is not None:
+            raise RuntimeError(f"tm-tui exited early with code {proc.returncode}")
+    raise RuntimeError("tm-tui drew no first frame within 20 s")
+
+
+def _rss_mb(pid: int) -> float:
+    for line in Path(f"/proc/{pid}/status").read_text().splitlines():
+        if line.startswith("VmRSS:"):
+            return int(line.split()[1]) / 1024
+    return float("nan")
+
+
+def _cpu_seconds(pid: int) -> float:
+    fields = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()
+    ticks = os.sysconf("SC_CLK_TCK")
+    return (int(fields[11]) + int(fields[12])) / ticks  # utime + stime
