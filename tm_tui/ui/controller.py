@@ -24,29 +24,34 @@ def _thread_spawn(fn: Job) -> None:
 
 
 class ArmLane:
-    """Runs jobs one at a time on a worker; a keyed job replaces a waiting one with its key."""
+    """Runs jobs one at a time on a worker. A keyed job replaces a waiting one with its key;
+    ``cancel`` drops the waiting jobs that would move the arm (reads and connecting stay)."""
 
     def __init__(self, spawn: Callable[[Job], None] = _thread_spawn):
         self._spawn = spawn
         self._lock = threading.Lock()
-        self._jobs: deque[tuple[str | None, Job]] = deque()
+        self._jobs: deque[tuple[str | None, Job, bool]] = deque()
         self._running = False
         self.idle = threading.Event()
         self.idle.set()
 
-    def submit(self, job: Job, key: str | None = None) -> None:
+    def submit(self, job: Job, key: str | None = None, *, motion: bool = False) -> None:
         with self._lock:
-            for i, (k, _) in enumerate(self._jobs):
+            for i, (k, _, m) in enumerate(self._jobs):
                 if key is not None and k == key:
-                    self._jobs[i] = (key, job)  # coalesce: the newest wins, in the old one's place
+                    self._jobs[i] = (key, job, m)  # coalesce: the newest, in the old one's place
                     break
             else:
-                self._jobs.append((key, job))
+                self._jobs.append((key, job, motion))
             start = not self._running
             self._running = True
             self.idle.clear()
         if start:
             self._spawn(self._drain)
+
+    def waiting(self, key: str) -> bool:
+        with self._lock:
+            return any(k == key for k, _, _ in self._jobs)
 
     def _drain(self) -> None:
         while True:
@@ -55,15 +60,17 @@ class ArmLane:
                     self._running = False
                     self.idle.set()
                     return
-                _, job = self._jobs.popleft()
+                _, job, _ = self._jobs.popleft()
             job()
 
     def cancel(self) -> int:
-        """Drop every waiting job (the one running finishes); returns how many were dropped."""
+        """Drop every waiting job that moves the arm (the one running finishes); returns how
+        many were dropped."""
         with self._lock:
-            n = len(self._jobs)
-            self._jobs.clear()
-            return n
+            keep = deque(j for j in self._jobs if not j[2])
+            dropped = len(self._jobs) - len(keep)
+            self._jobs = keep
+            return dropped
 
     @property
     def busy(self) -> bool:
@@ -80,7 +87,13 @@ class ArmStats:
 
 
 class ArmController:
-    """Connects to the arm and runs the session's requests on it, one command at a time."""
+    """Connects to the arm and runs the session's requests on it, one command at a time.
+
+    Other panes use the same lane: ``submit(fn)`` runs ``fn(ops)`` (an ``ArmOperations``) on
+    the worker, after whatever is already queued; ``link`` is the open ``Link`` (add a listener
+    to see the bytes); ``cancel`` is the event Esc sets, which ``run_sequence`` looks at
+    between moves.
+    """
 
     def __init__(
         self,
@@ -91,19 +104,21 @@ class ArmController:
         spawn: Callable[[Job], None] = _thread_spawn,
         post: Callable[[Job], None] = lambda fn: fn(),
         speedup: float = 1.0,
+        line_rate: bool = True,
     ):
         self.session = session
         self.profile = session.profile
         self.port = port
         self.baud = baud or self.profile.serial.baud
         self.speedup = speedup
+        self.line_rate = line_rate  # the virtual arm answers at the baud rate, like a real one
         self._post = post
         self.lane = ArmLane(spawn)
         self.server = None  # the virtual arm, when no port was given
         self.link = None
         self.ops = None
         self.stats = ArmStats()
-        self._stop = threading.Event()
+        self.cancel = threading.Event()
         self._closed = False
         self.kind = "port" if port else "virtual"
 
@@ -114,34 +129,60 @@ class ArmController:
         self.lane.submit(self._connect_job)
 
     def move(self, q_deg: Sequence[float], grip_mm: float) -> None:
+        """A live-link move: replaces a move still waiting, so the arm ends at the newest."""
         q = tuple(float(v) for v in q_deg)
-        self.lane.submit(lambda: self._move_job(q, float(grip_mm), read_first=False), key="move")
+        g = float(grip_mm)
+        if self.lane.waiting("move"):
+            self.stats.coalesced += 1
+        self.lane.submit(lambda: self._move_job(q, g, read_first=False), key="move", motion=True)
 
     def implement(self, q_deg: Sequence[float], grip_mm: float) -> None:
+        """The report's Implement Current Position: read the arm, check the path, move."""
         q = tuple(float(v) for v in q_deg)
-        self.lane.submit(lambda: self._move_job(q, float(grip_mm), read_first=True))
+        self.lane.submit(lambda: self._move_job(q, float(grip_mm), read_first=True), motion=True)
 
     def read(self, adopt: bool = False) -> None:
         self.lane.submit(lambda: self._read_job(adopt))
 
+    def submit(self, fn: Callable[[object], None], *, motion: bool = True) -> None:
+        """Run ``fn(ops)`` on the arm lane (nothing else talks to the port meanwhile).
+        ``motion`` jobs are the ones Esc drops while they wait."""
+
+        def job() -> None:
+            if self.ops is not None:
+                fn(self.ops)
+
+        self.lane.submit(job, motion=motion)
+
+    def run_sequence(
+        self,
+        waypoints: Sequence,
+        speed: int | None = None,
+        progress: Callable[[int, int], None] | None = None,
+        done: Callable[[object], None] | None = None,
+    ) -> None:
+        """Home, then each waypoint (checked as a whole first); Esc ends it between moves.
+        ``progress(done, total)`` and ``done(result or exception)`` run on the UI thread."""
+        wps = list(waypoints)
+        self.cancel.clear()
+        self.lane.submit(lambda: self._sequence_job(wps, speed, progress, done), motion=True)
+
     def stop(self) -> None:
-        """Drop waiting moves and stop any running sequence between steps."""
-        dropped = self.lane.cancel()
-        self._stop.set()
-        if self.ops is not None and hasattr(self.ops, "stop"):
-            self.ops.stop()
-        self.stats.coalesced += dropped
-        # a fresh read after the current move shows where the arm came to rest
+        """Esc: drop waiting moves, end a sequence before its next move. A @STEP under way
+        cannot be recalled from the host (the pendant's STOP key can); it finishes."""
+        self.stats.coalesced += self.lane.cancel()
+        self.cancel.set()
         if self.ops is not None and not self._closed:
-            self.lane.submit(self._after_stop_job)
+            self.lane.submit(lambda: self._read_job(False))  # show where it came to rest
 
     def close(self) -> None:
         """Close the port and the virtual arm (never waits for the worker)."""
         if self._closed:
             return
         self._closed = True
-        self.lane.cancel()
-        self._stop.set()
+        with self.lane._lock:
+            self.lane._jobs.clear()
+        self.cancel.set()
         link, server = self.link, self.server
         self.link = self.ops = self.server = None
         for thing in (link, server):
@@ -162,43 +203,55 @@ class ArmController:
     def _say(self, text: str, level: str = "info") -> None:
         self._post(lambda: self.session.say(text, level))
 
+    def _actual(self, pos) -> None:
+        q, g = tuple(pos.q_deg), float(pos.grip_mm)
+        self._post(lambda: self.session.set_actual(q, g))
+
     def _connect_job(self) -> None:
         device = self.port
         try:
             from tm_tui.protocol.link import Link
-            from tm_tui.protocol.operations import ArmOperations
+            from tm_tui.protocol.operations import ArmOperations, Timing
 
             if device is None:
                 from tm_tui.emulator import start_virtual_arm
 
-                self.server = start_virtual_arm(self.profile, speedup=self.speedup)
+                self.server = start_virtual_arm(
+                    self.profile, speedup=self.speedup, line_rate=self.line_rate, baud=self.baud
+                )
                 device = self.server.port
             self.link = Link.open(device, self.baud, exclusive=True)
-            self.ops = ArmOperations(self.link, self.profile)  # the profile's safety check
-            q_deg, grip = self._read_pose()
+            self.ops = ArmOperations(
+                self.link,
+                self.profile,
+                timing=Timing(time_scale=1.0 / self.speedup),
+                on_warning=lambda text: self._say(text, "warning"),
+            )
+            self.stats.reads += 1
+            pos = self.ops.read_position()
         except Exception as exc:  # a port that will not open: say why, stay disconnected
-            self._tell(Connection(self.kind, self.port or "", ArmState.ERROR, _why(exc)))
+            why = _why(exc)
+            self._tell(Connection(self.kind, self.port or "", ArmState.ERROR, why))
+            self._say(f"no arm: {why}", "error")
             self.close()
             return
         self._tell(Connection(self.kind, device, ArmState.IDLE, "connected"))
-        self._post(lambda: self.session.set_actual(q_deg, grip))
-
-    def _read_pose(self) -> tuple[tuple[float, ...], float]:
-        self.stats.reads += 1
-        pos = self.ops.read_position()
-        return tuple(pos.q_deg), float(pos.grip_mm)
+        self._actual(pos)
 
     def _read_job(self, adopt: bool) -> None:
         if self.ops is None:
             return
         try:
-            q_deg, grip = self._read_pose()
+            self.stats.reads += 1
+            pos = self.ops.read_position()
         except Exception as exc:
             self._state(ArmState.ERROR, _why(exc))
+            self._say(f"could not read the arm: {_why(exc)}", "error")
             return
+        q, g = tuple(pos.q_deg), float(pos.grip_mm)
 
         def deliver() -> None:
-            self.session.set_actual(q_deg, grip)
+            self.session.set_actual(q, g)
             if adopt:
                 self.session.adopt_actual()
 
@@ -207,29 +260,48 @@ class ArmController:
     def _move_job(self, q_deg: tuple[float, ...], grip: float, *, read_first: bool) -> None:
         if self.ops is None:
             return
-        self._stop.clear()
         self._state(ArmState.MOVING)
         try:
             if read_first:
-                # the report's Implement Current Position: where is the arm really?
-                start_q, start_grip = self._read_pose()
-                self._post(lambda: self.session.set_actual(start_q, start_grip))
-            self.ops.move_to(q_deg, grip, self.session.speed)
+                # Implement: show where the arm really is before it moves
+                self.stats.reads += 1
+                self._actual(self.ops.read_position())
+            # move_to reads the counters, checks the path from there (core.safety) and only
+            # then sends one @STEP; a refused move sends nothing
+            pos = self.ops.move_to(q_deg, grip, self.session.speed)
             self.stats.moves += 1
-            q_now, grip_now = self._read_pose()
         except Exception as exc:
-            self._state(ArmState.ERROR, _why(exc))
-            self._say(f"the move was not made: {_why(exc)}", "error")
+            why = _why(exc)
+            refused = getattr(exc, "move", None) is not None
+            self._state(ArmState.IDLE if refused else ArmState.ERROR, "" if refused else why)
+            self._say(f"{'refused' if refused else 'the move failed'}: {why}", "error")
             return
-        self._post(lambda: self.session.set_actual(q_now, grip_now))
+        self._actual(pos)
         self._state(ArmState.IDLE, "")
 
-    def _after_stop_job(self) -> None:
-        self._stop.clear()
-        self._read_job(adopt=False)
-        self._state(ArmState.IDLE, "stopped")
+    def _sequence_job(self, wps, speed, progress, done) -> None:
+        if self.ops is None:
+            return
+        self._state(ArmState.MOVING)
+
+        def step(i: int, n: int) -> None:
+            if progress is not None:
+                self._post(lambda: progress(i, n))
+
+        try:
+            result = self.ops.run_sequence(wps, speed, progress=step, cancel=self.cancel)
+        except Exception as exc:
+            err = exc
+            self._state(ArmState.ERROR, _why(err))
+            self._say(f"the sequence stopped: {_why(err)}", "error")
+            if done is not None:
+                self._post(lambda: done(err))
+            return
+        self._actual(result.position)
+        self._state(ArmState.IDLE, "stopped" if result.cancelled else "")
+        if done is not None:
+            self._post(lambda: done(result))
 
 
 def _why(exc: BaseException) -> str:
-    text = str(exc) or type(exc).__name__
-    return text
+    return str(exc) or type(exc).__name__

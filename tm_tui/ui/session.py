@@ -160,24 +160,9 @@ class ArmPort(Protocol):
 
 
 def _default_check() -> SafetyCheck:
-    """core.safety.check_pose when it is available (it returns the same kind/message pair)."""
-    try:
-        from tm_tui.core.safety import check_pose  # type: ignore[attr-defined]
-    except ImportError:  # pragma: no cover - until the safety module lands
-        return _table_check
-    return check_pose  # type: ignore[return-value]
+    from tm_tui.core.safety import check_pose
 
-
-def _table_check(profile: ArmProfile, q_deg: Sequence[float], grip_mm: float) -> SafetyVerdict:
-    """Minimal stand-in for core.safety: no joint may go below the table's margin."""
-    arm = TeachMover(profile)
-    pts = arm.joint_points([math.radians(v) for v in q_deg])
-    floor = profile.collision.table_z_mm + profile.collision.table_margin_mm
-    names = ("elbow", "wrist", "gripper tip")
-    for name, p in zip(names, pts[2:], strict=True):
-        if p[2] < floor:
-            return SafetyVerdict("collision", f"the {name} would hit the table (z = {p[2]:.0f} mm)")
-    return SafetyVerdict("ok")
+    return check_pose  # its SafetyResult has the same kind / message
 
 
 Observer = Callable[[frozenset[str]], None]
