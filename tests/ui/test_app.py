@@ -238,3 +238,26 @@ async def test_click_in_the_top_view_sets_x_and_y():
         tf = view.transform
         x, y = tf.to_plane((28 - view.gutter.left + 0.5) * 2, (6 - view.gutter.top + 0.5) * 4)
         assert (t.x, t.y) == pytest.approx((x, y))
+
+
+async def test_clicks_in_the_gauges_set_pitch_roll_and_grip():
+    app = app_offline()
+    async with app.run_test(size=(120, 40)) as pilot:
+        s = app.session
+        s.set_target(300, 0, 350, -30, 0)
+        pane = app.query_one(CommandPane)
+        g = pane.pitch_gauge
+        w, h = g.size
+        # up and to the right of the gauge's centre: the hand pitches up
+        await pilot.click(g, offset=(g.gutter.left + w // 2 + 4, g.gutter.top + 1))
+        await pilot.pause()
+        assert s.target.ok and 20 < s.target.pitch < 80
+        assert s.pose.pitch > 0
+        r = pane.roll_gauge
+        w, h = r.size
+        # straight up from the centre, near the ring: roll 90, gripper far open
+        await pilot.click(r, offset=(r.gutter.left + w // 2, r.gutter.top + 1))
+        await pilot.pause()
+        # the fingers are symmetric: +90 and -90 are the same roll picture
+        assert abs(s.target.roll) == pytest.approx(90, abs=25) and s.grip_mm > 40
+        assert s.q_deg[4] == pytest.approx(s.target.roll)

@@ -88,7 +88,11 @@ class HelpScreen(ModalScreen[None]):
                 for keys, what in rows:
                     table.add_row(keys, what)
                 yield Static(table, classes="help-section")
-            yield Static(Text("Esc, F1 or q closes this help.", style="dim"))
+            yield Static(
+                Text(
+                    "F1 or q closes this help; so does Esc, which also stops the arm.", style="dim"
+                )
+            )
 
     def action_dismiss_help(self) -> None:
         self.dismiss(None)

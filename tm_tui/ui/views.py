@@ -407,7 +407,9 @@ class _DrawBatch:
         self.seg(priority, style, a[ok], b[ok])
 
     def draw(self, canvas: BrailleCanvas) -> None:
-        keys = sorted(set(self.segs) | set(self.dots), key=lambda k: k[0])
+        # by priority, then in the scene's order (a set here would make equal priorities
+        # race: hash order changes from run to run)
+        keys = sorted(dict.fromkeys([*self.segs, *self.dots]), key=lambda k: k[0])
         for key in keys:
             priority, style = key
             if key in self.segs:
