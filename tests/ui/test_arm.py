@@ -221,3 +221,16 @@ def test_escape_ends_a_running_sequence_between_moves(linked):
     result = results[0]
     assert result.cancelled and result.moves_done == 1 and result.moves_total == 4
     assert counters(ctl) == (0,) * 6  # it stopped at home, the first move
+
+
+async def test_app_starts_disconnected_when_the_port_will_not_open():
+    app = TmTuiApp(port="/dev/ttyNOPE0", baud=2400)
+    async with app.run_test(size=(80, 24)) as pilot:
+        s = app.session
+        assert await until(pilot, lambda: s.connection.state is ArmState.ERROR)
+        await pilot.pause()
+        header = str(app.query_one("#session-header").render())
+        assert "/dev/ttyNOPE0" in header and "error" in header
+        assert "no serial port" in s.message.text or "/dev/ttyNOPE0" in s.message.text
+        await pilot.press("X", "i")  # the model still jogs; implementing says why not
+        assert s.target.ok and "no arm connected" in s.message.text
