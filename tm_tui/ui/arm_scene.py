@@ -220,10 +220,6 @@ def build_arm_scene(
     return Scene.of(items)
 
 
-def plane_label(text: str, xyz: Sequence[float], style: str | None = None) -> Label:
-    return Label(xyz, text, style)
-
-
 # --- the gauges (the report's Pitch and Roll-and-Grip viewports) ------------------------------
 # Drawn in a unit square through the "front" projection (u = x, v = z); the gauges' own clicks
 # come back in the same units.

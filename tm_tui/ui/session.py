@@ -26,6 +26,7 @@ from typing import TYPE_CHECKING, Protocol
 
 from tm_tui.core.arm import ArmProfile, default_profile
 from tm_tui.core.errors import UnreachableError
+from tm_tui.core.program import Waypoint  # the program model's row: q_deg, grip_mm, speed, note
 from tm_tui.core.teachmover import Pose, TeachMover
 
 if TYPE_CHECKING:
@@ -123,16 +124,6 @@ class Connection:
     @property
     def connected(self) -> bool:
         return self.state in (ArmState.IDLE, ArmState.MOVING)
-
-
-@dataclass(frozen=True)
-class Waypoint:
-    """A recorded pose: joints (deg), grip (mm), speed of the move to it (None: default)."""
-
-    q_deg: tuple[float, float, float, float, float]
-    grip_mm: float = 0.0
-    speed: int | None = None
-    note: str = ""
 
 
 @dataclass(frozen=True)
@@ -513,7 +504,7 @@ class Session:
 
     def record_waypoint(self, note: str = "") -> Waypoint:
         """Append the model's current pose as a waypoint (the report's Set Waypoint)."""
-        wp = Waypoint(tuple(round(v, 4) for v in self.q_deg), round(self._grip, 4), None, note)
+        wp = Waypoint(tuple(self.q_deg), self._grip, None, note)
         self._waypoints.append(wp)
         with self.batch():
             self._changed(WAYPOINTS)

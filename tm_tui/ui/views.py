@@ -23,7 +23,6 @@ from functools import cache
 from typing import Literal
 
 import numpy as np
-from rich.segment import Segment
 from textual.events import MouseDown, MouseMove, MouseUp, Resize
 from textual.message import Message
 from textual.strip import Strip
@@ -534,6 +533,3 @@ def _draw_ticks(canvas: BrailleCanvas, tf: ViewTransform) -> None:
             if 1 <= row < bottom:  # keep the title row and the u labels clear
                 canvas.text(0, row, f"{v:g} ", TICK_STYLE)  # a gap before the picture
 
-
-def segments_text(rows: list[list[Segment]]) -> str:
-    return "\n".join("".join(s.text for s in row) for row in rows)
