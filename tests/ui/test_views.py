@@ -16,6 +16,7 @@ from tm_tui.ui.views import (
     Projection,
     Scene,
     ViewTransform,
+    fit_bounds,
     nice_step,
     render_scene,
 )
@@ -52,6 +53,18 @@ def test_transform_round_trip_and_square_dots():
     corners = tf.to_dots(np.array([[-500.0, -100.0], [500.0, 700.0]]))
     assert (corners[:, 0] >= 0).all() and (corners[:, 0] <= 80).all()
     assert (corners[:, 1] >= 0).all() and (corners[:, 1] <= 48).all()
+
+
+def test_fit_bounds_holds_the_scene_and_iso_keeps_its_scale_when_turned():
+    scene = Scene.of([Polyline(np.array([[0, 0, 0], [1000, 0, 0], [1000, 500, 800]]))])
+    umin, umax, vmin, vmax = fit_bounds(scene, Projection("front"))
+    assert umin < 0 < 1000 < umax and vmin < 0 < 800 < vmax
+    a = fit_bounds(scene, Projection("iso"))
+    b = fit_bounds(scene, Projection("iso", azimuth=80.0, elevation=60.0))
+    assert a[1] - a[0] == pytest.approx(b[1] - b[0])  # same size: the same mm per dot
+    tf = ViewTransform(40, 12, a)
+    xy = tf.to_dots(Projection("iso").project(scene.items[0].points))
+    assert (xy >= 0).all() and (xy[:, 0] <= 80).all() and (xy[:, 1] <= 48).all()
 
 
 def test_nice_step():

@@ -21,6 +21,7 @@ from textual.app import App, ComposeResult, SystemCommand
 from textual.binding import Binding
 from textual.containers import Container
 from textual.lazy import Lazy
+from textual.message import Message
 from textual.screen import Screen
 from textual.widget import Widget
 from textual.widgets import ContentSwitcher, Footer, Tab, Tabs
@@ -214,15 +215,27 @@ class TmTuiApp(App[int]):
         """Run blocking serial work on a thread worker; the UI thread never waits on the port."""
         self.run_worker(fn, thread=True, group="arm", exit_on_error=False)
 
+    class RunOnUI(Message):
+        """A worker's result, to be applied to the session on the UI thread."""
+
+        def __init__(self, fn: Callable[[], None]) -> None:
+            super().__init__()
+            self.fn = fn
+
     def _post(self, fn: Callable[[], None]) -> None:
-        """Run ``fn`` on the UI thread (the session is only ever changed there)."""
+        """Run ``fn`` on the UI thread (the session is only ever changed there).
+
+        From a worker this posts a message rather than calling ``call_from_thread``: posting
+        is just as thread-safe and ordered, but never blocks, so a worker finishing a move
+        after the user quit cannot hold the process open waiting for a loop that has ended.
+        """
         if threading.get_ident() == self._thread_id:
             fn()
-            return
-        try:
-            self.call_from_thread(fn)
-        except RuntimeError:
-            pass  # the app is closing: nobody is left to show it
+        else:
+            self.post_message(self.RunOnUI(fn))
+
+    def on_tm_tui_app_run_on_ui(self, message: RunOnUI) -> None:
+        message.fn()
 
     async def action_quit(self) -> None:
         if self.controller is not None:

@@ -9,6 +9,7 @@ one. Results go back to the session through ``post`` (the app's hop onto the UI 
 
 from __future__ import annotations
 
+import logging
 import threading
 from collections import deque
 from collections.abc import Callable, Sequence
@@ -17,6 +18,7 @@ from dataclasses import dataclass
 from tm_tui.ui.session import ArmState, Connection, Session
 
 Job = Callable[[], None]
+log = logging.getLogger(__name__)
 
 
 def _thread_spawn(fn: Job) -> None:
@@ -61,7 +63,10 @@ class ArmLane:
                     self.idle.set()
                     return
                 _, job, _ = self._jobs.popleft()
-            job()
+            try:
+                job()
+            except Exception:  # a job reports its own errors; this only keeps the lane alive
+                log.exception("an arm job failed")
 
     def cancel(self) -> int:
         """Drop every waiting job that moves the arm (the one running finishes); returns how
@@ -112,7 +117,7 @@ class ArmController:
         self.baud = baud or self.profile.serial.baud
         self.speedup = speedup
         self.line_rate = line_rate  # the virtual arm answers at the baud rate, like a real one
-        self._post = post
+        self._post_ui = post
         self.lane = ArmLane(spawn)
         self.server = None  # the virtual arm, when no port was given
         self.link = None
@@ -193,6 +198,10 @@ class ArmController:
                     pass
 
     # --- jobs (on the worker) ------------------------------------------------------------------
+
+    def _post(self, fn: Job) -> None:
+        if not self._closed:  # after close nobody is listening
+            self._post_ui(fn)
 
     def _tell(self, connection: Connection) -> None:
         self._post(lambda: self.session.set_connection(connection))

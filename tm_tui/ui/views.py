@@ -169,6 +169,48 @@ def nice_step(minimum: float) -> float:
     return 10 * k
 
 
+def scene_points(scene: Scene, kind: str | None = None) -> np.ndarray:
+    """Every 3D point of a scene (mm) that a view of ``kind`` would draw, as (N, 3)."""
+    items = [it for it in scene.items if kind is None or it.only is None or kind in it.only]
+    chunks = [_item_points(it) for it in items]
+    return np.vstack(chunks) if chunks else np.zeros((0, 3))
+
+
+def _item_points(it: Primitive) -> np.ndarray:
+    """The 3D points of one primitive: a polyline's, a triad's origin and axis tips, or the
+    point a marker or label sits on."""
+    if isinstance(it, Polyline):
+        return _pts(it.points)
+    if isinstance(it, Triad):
+        T = np.asarray(it.T, dtype=float)
+        return np.vstack((T[:3, 3], T[:3, 3] + it.length * T[:3, :3].T))
+    return _pts(it.point)
+
+
+def fit_bounds(
+    scene: Scene, projection: Projection, margin: float = 0.08, minimum: float = 10.0
+) -> tuple[float, float, float, float]:
+    """View-plane bounds (mm) that hold the whole scene with a margin.
+
+    For ``iso`` the bounds hold the scene's bounding sphere, so turning the view keeps the
+    scale. Call it when the scene's extent changes (a new chain), not on every frame, or the
+    scale would jump as things move.
+    """
+    P = scene_points(scene, projection.kind)
+    if len(P) == 0:
+        return (-minimum, minimum, -minimum, minimum)
+    if projection.kind == "iso":
+        lo, hi = P.min(axis=0), P.max(axis=0)
+        c = (lo + hi) / 2
+        r = max(float(np.linalg.norm(hi - lo)) / 2, minimum / 2) * (1 + margin)
+        cu, cv = projection.project(c[None, :])[0]
+        return (cu - r, cu + r, cv - r, cv + r)
+    uv = projection.project(P)
+    (umin, vmin), (umax, vmax) = uv.min(axis=0), uv.max(axis=0)
+    pad = max(umax - umin, vmax - vmin, minimum) * margin
+    return (umin - pad, umax + pad, vmin - pad, vmax + pad)
+
+
 @dataclass
 class ViewTransform:
     """View-plane mm <-> canvas dots for one size; dots are treated as square."""
@@ -281,7 +323,11 @@ class ProjectedView(Widget):
     def scene(self) -> Scene:
         return self._scene
 
-    def set_scene(self, scene: Scene) -> None:
+    def set_scene(self, scene: Scene, *, fit: bool = False) -> None:
+        """Show ``scene`` (a new object: views compare identity). ``fit=True`` also sets the
+        bounds to hold it (do that when its extent changes, not every frame)."""
+        if fit:
+            self.bounds = fit_bounds(scene, self._projection)
         if scene is not self._scene:
             self._scene = scene
             self._invalidate()
@@ -441,15 +487,7 @@ def render_scene(
         _draw_ticks(canvas, tf)
     items = [it for it in scene.items if it.only is None or kind in it.only]
     # every 3D point of the scene projected in one numpy pass, then sliced per primitive
-    chunks: list[np.ndarray] = []
-    for it in items:
-        if isinstance(it, Polyline):
-            chunks.append(_pts(it.points))
-        elif isinstance(it, Triad):
-            T = np.asarray(it.T, dtype=float)
-            chunks.append(np.vstack((T[:3, 3], T[:3, 3] + it.length * T[:3, :3].T)))
-        else:
-            chunks.append(_pts(it.point))
+    chunks = [_item_points(it) for it in items]
     if not chunks:
         return
     sizes = [len(c) for c in chunks]
@@ -532,4 +570,3 @@ def _draw_ticks(canvas: BrailleCanvas, tf: ViewTransform) -> None:
             row = int(tf.to_dots(np.array([[0.0, v]]))[0, 1] // 4)
             if 1 <= row < bottom:  # keep the title row and the u labels clear
                 canvas.text(0, row, f"{v:g} ", TICK_STYLE)  # a gap before the picture
-
