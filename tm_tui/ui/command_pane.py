@@ -173,9 +173,18 @@ class TargetLine(Widget):
         return sum(max(1, -(-len(line) // width)) for line in self.render().plain.split("\n"))
 
     def render(self) -> Text:
+        # most important first: on a 24-row terminal the last lines may not fit
         s = self.session
         t = s.target
+        step = s.step
         out = Text()
+        out.append("step ", "dim")
+        out.append(f"{step.name} {step.mm:g}", "bold")
+        out.append(" [s]  ", "dim")
+        out.append("live ", "dim")
+        out.append("ON" if s.live_link else "off", "bold reverse green" if s.live_link else "bold")
+        out.append(" [l]", "dim")
+        out.append("\n")
         if t.status is TargetStatus.OK:
             out.append("o " if self.ascii else "● ", "green")
             out.append("target reached", "green")
@@ -184,17 +193,6 @@ class TargetLine(Widget):
             out.append("X " if self.ascii else "✗ ", f"bold {t.status.style}")
             out.append(word[t.status.value], f"bold {t.status.style}")
             out.append(f": {t.reason}", t.status.style)
-        step = s.step
-        out.append("\n")
-        out.append("step ", "dim")
-        out.append(
-            f"{step.name} {step.mm:g} mm, {step.deg:g} {'deg' if self.ascii else '°'}", "bold"
-        )
-        out.append(" [s]", "dim")
-        out.append("\n")
-        out.append("live link ", "dim")
-        out.append("ON" if s.live_link else "off", "bold reverse green" if s.live_link else "bold")
-        out.append(" [l]", "dim")
         m = s.message
         if m.text and m.text != t.reason:
             style = {"info": "", "warning": "yellow", "error": "bold red"}.get(m.level, "")
