@@ -261,3 +261,15 @@ async def test_clicks_in_the_gauges_set_pitch_roll_and_grip():
         # the fingers are symmetric: +90 and -90 are the same roll picture
         assert abs(s.target.roll) == pytest.approx(90, abs=25) and s.grip_mm > 40
         assert s.q_deg[4] == pytest.approx(s.target.roll)
+
+
+async def test_views_follow_a_theme_change():
+    app = app_offline()
+    async with app.run_test(size=(80, 24)) as pilot:
+        view = app.query_one(CommandPane).views["lateral"]
+        await pilot.pause()
+        dark = list(view.render_line(2))[0].style.bgcolor
+        app.theme = "textual-light"
+        await pilot.pause()
+        light = list(view.render_line(2))[0].style.bgcolor
+        assert dark != light

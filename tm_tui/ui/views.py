@@ -345,6 +345,11 @@ class ProjectedView(Widget):
         self._strips = None
         self.refresh()
 
+    def notify_style_update(self) -> None:
+        # a new theme or class changes the background the strips were drawn on
+        super().notify_style_update()
+        self._strips = None
+
     def on_resize(self, event: Resize) -> None:
         self._transform = None
         self._invalidate()
