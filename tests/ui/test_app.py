@@ -219,8 +219,8 @@ async def test_view_layout_key_shows_one_view_large():
         big = pane.views["lateral"].size
         assert big.width > small.width and big.height > small.height
         assert not pane.views["top"].display
-        for _ in range(4):
-            await pilot.press("v")
+        for _ in range(4):  # front, top, 3D, then all four again
+            pane.action_cycle_layout()
         await pilot.pause()
         assert all(v.display for v in pane.views.values())
 
