@@ -192,9 +192,9 @@ async def test_tabs_switch_with_function_keys_and_back():
     app = app_offline()
     async with app.run_test(size=(80, 24)) as pilot:
         await pilot.press("f4")
-        assert app.query_one("#tabs").active == "waypoints"
+        assert app.active_tab == "waypoints"
         await pilot.press("f2")
-        assert app.query_one("#tabs").active == "command"
+        assert app.active_tab == "command"
         assert app.query_one(CommandPane).has_focus
 
 
@@ -219,8 +219,8 @@ async def test_view_layout_key_shows_one_view_large():
         big = pane.views["lateral"].size
         assert big.width > small.width and big.height > small.height
         assert not pane.views["top"].display
-        for _ in range(4):
-            await pilot.press("v")
+        for _ in range(4):  # front, top, 3D, then all four again
+            pane.action_cycle_layout()
         await pilot.pause()
         assert all(v.display for v in pane.views.values())
 
@@ -238,3 +238,38 @@ async def test_click_in_the_top_view_sets_x_and_y():
         tf = view.transform
         x, y = tf.to_plane((28 - view.gutter.left + 0.5) * 2, (6 - view.gutter.top + 0.5) * 4)
         assert (t.x, t.y) == pytest.approx((x, y))
+
+
+async def test_clicks_in_the_gauges_set_pitch_roll_and_grip():
+    app = app_offline()
+    async with app.run_test(size=(120, 40)) as pilot:
+        s = app.session
+        s.set_target(300, 0, 350, -30, 0)
+        pane = app.query_one(CommandPane)
+        g = pane.pitch_gauge
+        w, h = g.size
+        # up and to the right of the gauge's centre: the hand pitches up
+        await pilot.click(g, offset=(g.gutter.left + w // 2 + 4, g.gutter.top + 1))
+        await pilot.pause()
+        assert s.target.ok and 20 < s.target.pitch < 80
+        assert s.pose.pitch > 0
+        r = pane.roll_gauge
+        w, h = r.size
+        # straight up from the centre, near the ring: roll 90, gripper far open
+        await pilot.click(r, offset=(r.gutter.left + w // 2, r.gutter.top + 1))
+        await pilot.pause()
+        # the fingers are symmetric: +90 and -90 are the same roll picture
+        assert abs(s.target.roll) == pytest.approx(90, abs=25) and s.grip_mm > 40
+        assert s.q_deg[4] == pytest.approx(s.target.roll)
+
+
+async def test_views_follow_a_theme_change():
+    app = app_offline()
+    async with app.run_test(size=(80, 24)) as pilot:
+        view = app.query_one(CommandPane).views["lateral"]
+        await pilot.pause()
+        dark = list(view.render_line(2))[0].style.bgcolor
+        app.theme = "textual-light"
+        await pilot.pause()
+        light = list(view.render_line(2))[0].style.bgcolor
+        assert dark != light

@@ -27,6 +27,7 @@ async def open_pane(pilot, app, program: Path | None = EXAMPLE) -> WaypointsPane
     if program is not None:
         app.session.open_program(program)
     await pilot.press("f4")
+    await pilot.pause()  # the tab's focus moves on the next idle
     pane = app.query_one(WaypointsPane)
     assert pane.grid.has_focus
     return pane

@@ -258,6 +258,8 @@ class WaypointsPane(Widget):
         self._columns_for(self.size.width or 80)
         self._sync()
         self._show_message()
+        if getattr(self.app, "active_tab", None) == "waypoints":  # F4 came before the mount
+            self.grid.focus()
         if not self.recovery_checked:
             self.recovery_checked = True
             self.call_after_refresh(self.offer_recovery)
