@@ -172,6 +172,45 @@ class ArmController:
         self.cancel.clear()
         self.lane.submit(lambda: self._sequence_job(wps, speed, progress, done), motion=True)
 
+    # --- programs (the Waypoints pane) ---------------------------------------------------------
+
+    def download(
+        self,
+        waypoints: Sequence,
+        speed: int | None = None,
+        progress: Callable[[int, int], None] | None = None,
+        done: Callable[[object], None] | None = None,
+    ) -> None:
+        """Save to TeachMover: one @QWRITE per waypoint (the whole program checked first), then
+        @QDUMP to read it back. ``progress(written, total)`` and ``done(DownloadReport or
+        exception)`` run on the UI thread. The arm does not move."""
+        wps = list(waypoints)
+        self.lane.submit(lambda: self._download_job(wps, speed, progress, done), motion=True)
+
+    def run_stored(self, done: Callable[[object], None] | None = None) -> None:
+        """@RUN: play the program stored in the arm once, every move it makes checked first.
+        ``done(ArmPosition or exception)`` runs on the UI thread. Esc cannot stop it (the
+        pendant's STOP key does): a stored program runs inside the arm."""
+        self.lane.submit(lambda: self._stored_job(done), motion=True)
+
+    def read_position(self, done: Callable[[object], None]) -> None:
+        """Read the counters; ``done(ArmPosition or exception)`` runs on the UI thread."""
+
+        def job() -> None:
+            if self.ops is None:
+                return
+            try:
+                self.stats.reads += 1
+                pos = self.ops.read_position()
+            except Exception as exc:
+                err = exc
+                self._post(lambda: done(err))
+                return
+            self._actual(pos)
+            self._post(lambda: done(pos))
+
+        self.lane.submit(job)
+
     def stop(self) -> None:
         """Esc: drop waiting moves, end a sequence before its next move. A @STEP under way
         cannot be recalled from the host (the pendant's STOP key can); it finishes."""
@@ -310,6 +349,51 @@ class ArmController:
         self._state(ArmState.IDLE, "stopped" if result.cancelled else "")
         if done is not None:
             self._post(lambda: done(result))
+
+    def _download_job(self, wps, speed, progress, done) -> None:
+        if self.ops is None:
+            return
+
+        def step(i: int, n: int) -> None:
+            if progress is not None:
+                self._post(lambda: progress(i, n))
+
+        try:
+            report = self.ops.download(wps, speed, progress=step, verify=True)
+        except Exception as exc:
+            err = exc
+            if _link_fault(err):  # a refusal (too long, unsafe) leaves the link as it was
+                self._state(ArmState.ERROR, _why(err))
+            if done is not None:
+                self._post(lambda: done(err))
+            return
+        if done is not None:
+            self._post(lambda: done(report))
+
+    def _stored_job(self, done) -> None:
+        if self.ops is None:
+            return
+        self._state(ArmState.MOVING)
+        try:
+            pos = self.ops.run_stored()
+        except Exception as exc:
+            err = exc
+            fault = _link_fault(err)
+            self._state(ArmState.ERROR if fault else ArmState.IDLE, _why(err) if fault else "")
+            if done is not None:
+                self._post(lambda: done(err))
+            return
+        self._actual(pos)
+        self._state(ArmState.IDLE, "")
+        if done is not None:
+            self._post(lambda: done(pos))
+
+
+def _link_fault(exc: BaseException) -> bool:
+    """True for a failure of the link or the arm (not a refusal before anything was sent)."""
+    from tm_tui.protocol.errors import ArmStatusError, LinkError, ProtocolError
+
+    return isinstance(exc, LinkError | ArmStatusError | ProtocolError)
 
 
 def _why(exc: BaseException) -> str:
