@@ -31,7 +31,8 @@ def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="tm-tui",
         description="A terminal workbench for the Microbot TeachMover and D-H modelling. "
-        "With no command, starts the app.",
+        "With no command, starts the app; `tm-tui FILE` starts it with that waypoint program "
+        "open.",
     )
     parser.add_argument("--version", action="version", version=f"tm-tui {__version__}")
     add_common(parser)
@@ -67,15 +68,39 @@ def command_modules() -> list:
 
 def main(argv: Sequence[str] | None = None) -> int:
     parser = build_parser()
+    argv, program = _program_argument(parser, list(sys.argv[1:] if argv is None else argv))
     args = parser.parse_args(argv)
     if args.command is None:
+        args.program = program
         return _start_app(args, parser)
+    if program is not None:
+        parser.error(f"{program}: a program opens the app (tm-tui FILE); put the command first")
     try:
         return int(args._run(args) or 0)
     except KeyboardInterrupt:
         return 130
     except BrokenPipeError:  # `tm-tui compile x | head`
         return 0
+
+
+def _program_argument(
+    parser: argparse.ArgumentParser, argv: list[str]
+) -> tuple[list[str], str | None]:
+    """``tm-tui FILE``: a first positional word that is not a command is a program to open in
+    the app. Returns the other arguments and that file (or None)."""
+    commands = set(next(a for a in parser._actions if a.dest == "command").choices)
+    i = 0
+    while i < len(argv):
+        word = argv[i]
+        if word == "--" or word in commands:
+            return argv, None
+        if word.startswith("-"):
+            action = parser._option_string_actions.get(word.split("=", 1)[0])
+            takes_value = action is not None and action.nargs != 0 and "=" not in word
+            i += 2 if takes_value else 1
+            continue
+        return argv[:i] + argv[i + 1 :], word
+    return argv, None
 
 
 def _start_app(args: argparse.Namespace, parser: argparse.ArgumentParser) -> int:

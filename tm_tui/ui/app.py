@@ -373,5 +373,14 @@ def run_app(args: argparse.Namespace) -> int:
         baud=getattr(args, "baud", None),
         ascii=bool(getattr(args, "ascii", False)),
     )
+    program = getattr(args, "program", None)
+    if program:  # tm-tui FILE: that waypoint program, open from the start
+        from tm_tui.core.errors import TmTuiError
+
+        try:
+            app.session.open_program(program)
+        except (TmTuiError, OSError) as exc:
+            return fail_usage(str(exc))
+        app.session.say(f"opened {program}: F4 shows its waypoints")
     result = app.run()
     return int(result or 0)
