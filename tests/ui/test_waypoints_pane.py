@@ -212,7 +212,7 @@ async def test_animation_follows_the_timeline_with_progress_pause_step_and_esc()
         assert pane.grid._highlight == 2 and "▶3" in pane.grid.rows["2"].label.plain
         assert pane.query_one("#wp-progress").display
         assert pane.query_one("#wp-bar").percentage == pytest.approx(pb.fraction, abs=0.01)
-        assert "waypoint 3 of 9" in str(pane.query_one("#wp-progress-text").render())
+        assert "to waypoint 3/9" in str(pane.query_one("#wp-progress-text").render())
         await pilot.press("space")
         assert not pb.playing and pane._timer is None  # paused: no timer runs
         await pilot.press("n")

@@ -91,15 +91,19 @@ class RowStatus:
 
 def row_statuses(report) -> list[RowStatus]:
     """One ``RowStatus`` per waypoint from a safety ``ProgramReport``: the worse of the
-    waypoint's own verdict and that of the move into it."""
-    from tm_tui.core.program import waypoint_statuses
-
-    texts = waypoint_statuses(report)
+    waypoint's own verdict and that of the move into it, and in words the waypoint's own
+    problem first (a bad pose makes the move into it fail too)."""
     out = []
-    for way, move, text in zip(report.waypoints, report.segments, texts, strict=True):
+    for way, move in zip(report.waypoints, report.segments, strict=True):
         kinds = {way.kind, move.kind}
         kind = "collision" if "collision" in kinds else ("limit" if "limit" in kinds else "ok")
-        out.append(RowStatus(kind, text))
+        if not way.ok:
+            reason = way.message
+        elif not move.ok:
+            reason = f"the move here: {move.message}"
+        else:
+            reason = "ok"
+        out.append(RowStatus(kind, reason))
     return out
 
 
@@ -139,7 +143,7 @@ class WaypointGrid(DataTable):
     """The program's rows; the pane fills it with ``show`` and reads the cursor."""
 
     BINDINGS = [
-        Binding("enter", "select_cursor", "edit", show=False, tooltip="edit the cell"),
+        Binding("enter", "select_cursor", "edit", tooltip="edit the cell (or type a number on it)"),
     ]
 
     class EditRequested(Message):

@@ -364,13 +364,9 @@ class WaypointsPane(Widget):
         text = Text(no_wrap=True, overflow="ellipsis")
         text.append(program.name or "untitled", "bold")
         text.append("  ")
-        text.append(str(editor.path) if editor.path else "(no file yet)", "dim")
+        text.append(editor.path.name if editor.path else "(no file yet)", "dim")
         if s.unsaved_changes():
             text.append(" *unsaved", "bold yellow")
-        text.append("  |  ", "dim")
-        secs = sum(self.report.seconds) if self.report is not None else 0.0
-        text.append(f"{n} waypoint{'s' * (n != 1)}, {secs:.1f} s, ")
-        text.append(f"memory {n}/{cap}", "bold red" if n > cap else "")
         text.append("  |  ", "dim")
         bad = self.report.failures() if self.report is not None else []
         loop_bad = self.loop is not None and not self.loop.ok
@@ -381,6 +377,10 @@ class WaypointsPane(Widget):
             text.append(f"{count} problem{'s' * (count != 1)}", "bold red")
             if loop_bad:
                 text.append(" (incl. the move back home)", "red")
+        text.append("  |  ", "dim")
+        secs = sum(self.report.seconds) if self.report is not None else 0.0
+        text.append(f"{n} waypoint{'s' * (n != 1)}, {secs:.1f} s, ")
+        text.append(f"memory {n}/{cap}", "bold red" if n > cap else "")
         self.query_one("#wp-title", Static).update(text)
 
     def _update_detail(self) -> None:
@@ -405,7 +405,13 @@ class WaypointsPane(Widget):
         if i == len(program.waypoints) - 1 and self.loop is not None and not self.loop.ok:
             text.append(f"\nthe move back home: {self.loop.message}", "bold red")
         col = BY_KEY.get(self.grid.column_key) if self.grid is not None else None
-        if col is not None and col.editable and not (i == 0 and col.key not in ("speed", "note")):
+        tall = self.size.height >= 30  # at 24 rows every line goes to the grid
+        if (
+            tall
+            and col is not None
+            and col.editable
+            and not (i == 0 and col.key not in ("speed", "note"))
+        ):
             unit = f" ({col.unit})" if col.unit else ""
             text.append(f"\n{col.what}{unit}: Enter to edit", "dim")
         self.query_one("#wp-detail", Static).update(text)
@@ -674,7 +680,7 @@ class WaypointsPane(Widget):
         where = "from waypoint " + str(start + 1) if start else "the whole program"
         self.say(
             f"animating {where} ({self.playback.duration:.1f} s on the arm): "
-            "Space pauses, n steps, x or Esc stops"
+            "Space pause, n step, x stop"
         )
 
     def _start_timer(self) -> None:
@@ -711,8 +717,8 @@ class WaypointsPane(Widget):
         state = "" if pb.playing else "paused, "
         self._progress(
             pb.fraction,
-            f"{state}moving to waypoint {frame.index + 1} of {n}, "
-            f"{pb.t - pb.t0:.1f} / {pb.duration:.1f} s at {pb.rate:g}x",
+            f"{state}to waypoint {frame.index + 1}/{n}, "
+            f"{pb.t - pb.t0:.1f}/{pb.duration:.1f} s, {pb.rate:g}x",
         )
         assert self.grid is not None
         if self.grid._highlight != frame.index:
