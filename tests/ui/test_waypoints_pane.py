@@ -211,7 +211,8 @@ async def test_animation_follows_the_timeline_with_progress_pause_step_and_esc()
         assert s.q_deg == pytest.approx(frame.q_deg, abs=1e-6)
         assert pane.grid._highlight == 2 and "▶3" in pane.grid.rows["2"].label.plain
         assert pane.query_one("#wp-progress").display
-        assert pane.query_one("#wp-bar").percentage == pytest.approx(pb.fraction, abs=0.01)
+        assert pane.query_one("#wp-bar").fraction == pytest.approx(pb.fraction)
+        assert f"{100 * pb.fraction:.0f}%" in pane.query_one("#wp-bar").render().plain
         assert "to waypoint 3/9" in str(pane.query_one("#wp-progress-text").render())
         await pilot.press("space")
         assert not pb.playing and pane._timer is None  # paused: no timer runs

@@ -28,7 +28,7 @@ from textual.binding import Binding
 from textual.containers import Horizontal
 from textual.timer import Timer
 from textual.widget import Widget
-from textual.widgets import DataTable, ProgressBar, Static
+from textual.widgets import DataTable, Static
 
 from tm_tui.core.errors import TmTuiError
 from tm_tui.core.program import Waypoint, pose_of
@@ -236,7 +236,7 @@ class WaypointsPane(Widget):
         yield self.grid
         yield Static(id="wp-detail")
         with Horizontal(id="wp-progress"):
-            yield ProgressBar(total=100, show_eta=False, id="wp-bar")
+            yield ProgressLine(id="wp-bar")
             yield Static(id="wp-progress-text")
         with Horizontal(id="wp-lower"):
             from tm_tui.ui.waypoint_chart import JointChart
@@ -780,11 +780,12 @@ class WaypointsPane(Widget):
 
     # --- progress -----------------------------------------------------------------------------
 
-    def _progress(self, fraction: float, text: str) -> None:
+    def _progress(self, fraction: float | None, text: str) -> None:
+        """Show the progress line (``None``: of unknown length)."""
         box = self.query_one("#wp-progress")
         if not box.display:
             box.display = True
-        self.query_one("#wp-bar", ProgressBar).update(total=100, progress=100 * fraction)
+        self.query_one("#wp-bar", ProgressLine).show(fraction)
         self.query_one("#wp-progress-text", Static).update(text)
 
     def _hide_progress(self) -> None:
@@ -805,7 +806,8 @@ class WaypointsPane(Widget):
 
         def ask() -> None:
             here = self.session.editor.path
-            start = str(here.parent) + "/" if here else "programs/waypoints/"
+            default = "programs/waypoints/" if Path("programs/waypoints").is_dir() else "./"
+            start = str(here.parent) + "/" if here else default
             self.app.push_screen(
                 PathScreen(
                     "Open a waypoint program",
@@ -856,8 +858,9 @@ class WaypointsPane(Widget):
         here = editor.path
         if here is not None:
             start = _rel(str(here))
-        else:
-            start = "programs/waypoints/" + _slug(self.session.program.name) + ".toml"
+        else:  # the project's folder of programs when tm-tui runs in a checkout
+            folder = "programs/waypoints/" if Path("programs/waypoints").is_dir() else ""
+            start = folder + _slug(self.session.program.name) + ".toml"
 
         def saved(path: Path | None) -> None:
             if path is not None:
@@ -1181,7 +1184,8 @@ class WaypointsPane(Widget):
             return
         self._end_animation_quietly()
         self.job, self.job_row = "stored", None
-        self._progress(0.0, "the arm is playing its stored program (STOP on the pendant stops)")
+        # the arm says nothing until the program ends: a bar that pulses, for as long as it runs
+        self._progress(None, "the arm is playing its stored program (STOP on the pendant stops it)")
         self.say("running the stored program (@RUN)")
         ctl.run_stored(done=self._stored_done)
 
@@ -1197,6 +1201,31 @@ class WaypointsPane(Widget):
             "the stored program ran: the arm is at its last step, counters "
             + ",".join(map(str, outcome.steps))
         )
+
+
+class ProgressLine(Widget):
+    """A one-line bar with the percentage (Textual's ProgressBar ticks a timer forever)."""
+
+    def __init__(self, *, id: str | None = None) -> None:
+        super().__init__(id=id)
+        self.fraction: float | None = 0.0
+
+    def show(self, fraction: float | None) -> None:
+        if fraction != self.fraction:
+            self.fraction = fraction
+            self.refresh()
+
+    def render(self) -> Text:
+        width = max(self.size.width - 5, 4)
+        text = Text(no_wrap=True)
+        if self.fraction is None:  # length unknown: a dashed bar, no number
+            text.append("╍" * width, "cyan")
+            return text
+        done = round(width * min(max(self.fraction, 0.0), 1.0))
+        text.append("━" * done, "bold cyan")
+        text.append("━" * (width - done), "bright_black")
+        text.append(f"{100 * self.fraction:4.0f}%")
+        return text
 
 
 _JOB_WORDS = {
