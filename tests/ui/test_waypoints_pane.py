@@ -213,7 +213,7 @@ async def test_animation_follows_the_timeline_with_progress_pause_step_and_esc()
         assert pane.query_one("#wp-progress").display
         assert pane.query_one("#wp-bar").fraction == pytest.approx(pb.fraction)
         assert f"{100 * pb.fraction:.0f}%" in pane.query_one("#wp-bar").render().plain
-        assert "to waypoint 3/9" in str(pane.query_one("#wp-progress-text").render())
+        assert "to waypoint 3/9" in pane.query_one("#wp-bar").render().plain
         await pilot.press("space")
         assert not pb.playing and pane._timer is None  # paused: no timer runs
         await pilot.press("n")

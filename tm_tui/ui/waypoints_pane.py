@@ -211,6 +211,7 @@ class WaypointsPane(Widget):
         self.job: str | None = None  # "run", "download" or "stored" while the arm works
         self.job_row: int | None = None
         self._program = None  # the program the grid shows
+        self._cells: list = []  # its cells, by row and column key
         self.statuses: list[RowStatus] = []
         self.loop = None  # safety verdict on the move from the last waypoint back home
         self.report = None
@@ -219,6 +220,7 @@ class WaypointsPane(Widget):
         self._editor = None
         self._unsubscribe = None
         self._scene_key = None
+        self._tips = None  # (program, tip points) for the path in the 3D view
         self.narrow_mode = "joints"
         self.lower_shown = True
         self.recovery_checked = False
@@ -237,7 +239,6 @@ class WaypointsPane(Widget):
         yield Static(id="wp-detail")
         with Horizontal(id="wp-progress"):
             yield ProgressLine(id="wp-bar")
-            yield Static(id="wp-progress-text")
         with Horizontal(id="wp-lower"):
             from tm_tui.ui.waypoint_chart import JointChart
 
@@ -271,7 +272,7 @@ class WaypointsPane(Widget):
 
     def on_resize(self, event) -> None:
         if self._columns_for(event.size.width):
-            self._sync(force=True)
+            self._sync()
 
     def _columns_for(self, width: int) -> bool:
         assert self.grid is not None
@@ -307,20 +308,23 @@ class WaypointsPane(Widget):
                 self._select = 0
         if changed:
             if self.playback is not None and program is not self._program:
-                self._end_animation("the program changed: animation stopped")
+                self._end_animation_quietly()
+                s.say("the program changed: the animation stopped")
             self._program = program
-            self._check(program)
-            rows = [
+            self._check(program)  # the safety check of every waypoint and move: only here
+            self._cells = [
                 row_cells(program, i, self._pose(wp), self.statuses[i])
                 for i, wp in enumerate(program.waypoints)
             ]
             old_rows = self.grid.row_count
-            self.grid.show(rows, self._highlight())
+            self.grid.show(self._cells, self._highlight())
             if self._select is not None:
                 self.grid.move_cursor(row=self._select)
-            elif len(rows) > old_rows and old_rows:  # appended elsewhere (r): show it
-                self.grid.move_cursor(row=len(rows) - 1)
+            elif len(self._cells) > old_rows and old_rows:  # appended elsewhere (r): show it
+                self.grid.move_cursor(row=len(self._cells) - 1)
             self._select = None
+        else:  # the same rows; the highlighted one (animation, run) may have moved
+            self.grid.show(self._cells, self._highlight())
         self._update_title()
         self._update_detail()
         self._update_lower()
@@ -452,7 +456,9 @@ class WaypointsPane(Widget):
             return
         self._scene_key = key
         scene = arm_scene.build_arm_scene(s.arm, s.q, s.grip_mm, envelope=False)
-        tips = [s.arm.tip(wp.q_rad) for wp in program.waypoints]
+        if self._tips is None or self._tips[0] is not program:  # once per program
+            self._tips = (program, [s.arm.tip(wp.q_rad) for wp in program.waypoints])
+        tips = self._tips[1]
         items = list(scene.items)
         if len(tips) > 1:
             items.append(Polyline(tips, style=PATH_STYLE, priority=2))
@@ -635,7 +641,7 @@ class WaypointsPane(Widget):
             return
         self.narrow_mode = "tip" if self.narrow_mode == "joints" else "joints"
         self._columns_for(self.size.width)
-        self._sync(force=True)
+        self._sync()
         self.say(
             "the grid shows "
             + (
@@ -722,14 +728,14 @@ class WaypointsPane(Widget):
         )
         assert self.grid is not None
         if self.grid._highlight != frame.index:
-            self._sync(force=True)
+            self._sync()
 
     def _end_animation(self, message: str) -> None:
         self._stop_timer()
         self.playback = None
         self._hide_progress()
         if self.grid is not None:
-            self._sync(force=True)
+            self._sync()
         self.say(message)
 
     def action_pause(self) -> None:
@@ -775,7 +781,7 @@ class WaypointsPane(Widget):
             self._stop_timer()
             self.playback = None
             self._hide_progress()
-            self._sync(force=True)
+            self._sync()
             self.session.say(f"animation stopped at the move to waypoint {row + 1}", "warning")
 
     # --- progress -----------------------------------------------------------------------------
@@ -785,8 +791,7 @@ class WaypointsPane(Widget):
         box = self.query_one("#wp-progress")
         if not box.display:
             box.display = True
-        self.query_one("#wp-bar", ProgressLine).show(fraction)
-        self.query_one("#wp-progress-text", Static).update(text)
+        self.query_one("#wp-bar", ProgressLine).show(fraction, text)
 
     def _hide_progress(self) -> None:
         self.query_one("#wp-progress").display = False
@@ -847,7 +852,7 @@ class WaypointsPane(Widget):
         except (TmTuiError, OSError) as exc:
             self.say(f"not saved: {_why(exc)}; the file is as it was", "error")
             return
-        self._sync(force=True)
+        self._sync()
         if then is not None:
             then()
 
@@ -864,7 +869,7 @@ class WaypointsPane(Widget):
 
         def saved(path: Path | None) -> None:
             if path is not None:
-                self._sync(force=True)
+                self._sync()
                 if then is not None and path.suffix != ".csv":
                     then()
 
@@ -956,7 +961,7 @@ class WaypointsPane(Widget):
             return
         s.use_editor(editor, journal)
         self._select = 0
-        self._sync(force=True)
+        self._sync()
         what = str(rec.program_path) if rec.program_path else "an untitled program"
         if rec.base_changed and rec.program_path is not None and rec.program_path.exists():
             self.say(
@@ -1038,7 +1043,7 @@ class WaypointsPane(Widget):
         self.job, self.job_row = "run", 0
         self._run_rows = rows
         self._run_total = len(rows)
-        self._sync(force=True)
+        self._sync()
         self._progress(0.0, f"going home (move 1 of {len(rows)})")
         self.say("running the program on the arm: Esc stops between moves")
         ctl.run_sequence(
@@ -1054,12 +1059,12 @@ class WaypointsPane(Widget):
         self.job_row = min(done, len(rows) - 1)
         nxt = f"moving to waypoint {done + 1}" if done < total else "done"
         self._progress(done / total, f"{done} of {total} moves, at waypoint {done}; {nxt}")
-        self._sync(force=True)
+        self._sync()
 
     def _run_done(self, outcome) -> None:
         self.job, self.job_row = None, None
         self._hide_progress()
-        self._sync(force=True)
+        self._sync()
         if isinstance(outcome, BaseException):
             self.say(f"the run stopped: {_why(outcome)}; nothing further was sent", "error")
             return
@@ -1124,7 +1129,7 @@ class WaypointsPane(Widget):
         self._end_animation_quietly()
         rows = self._rows()
         self.job, self.job_row = "download", 0
-        self._sync(force=True)
+        self._sync()
         self._progress(0.0, f"writing step 1 of {len(rows)}")
 
         def progress(done: int, total: int) -> None:
@@ -1134,14 +1139,14 @@ class WaypointsPane(Widget):
                     done / (total + 1),
                     f"wrote step {done} of {total}" + ("; reading back" if done == total else ""),
                 )
-                self._sync(force=True)
+                self._sync()
 
         ctl.download(rows, progress=progress, done=self._download_done)
 
     def _download_done(self, outcome) -> None:
         self.job, self.job_row = None, None
         self._hide_progress()
-        self._sync(force=True)
+        self._sync()
         if isinstance(outcome, BaseException):
             self.say(f"not downloaded: {_why(outcome)}", "error")
             return
@@ -1192,7 +1197,7 @@ class WaypointsPane(Widget):
     def _stored_done(self, outcome) -> None:
         self.job = None
         self._hide_progress()
-        self._sync(force=True)
+        self._sync()
         if isinstance(outcome, BaseException):
             self.say(f"the stored program did not run: {_why(outcome)}", "error")
             return
@@ -1204,28 +1209,35 @@ class WaypointsPane(Widget):
 
 
 class ProgressLine(Widget):
-    """A one-line bar with the percentage (Textual's ProgressBar ticks a timer forever)."""
+    """A one-line bar, its percentage and a text. It redraws in place, 20 times a second
+    during an animation, without a layout pass (a Static's update relayouts the screen), and
+    runs no timer (Textual's ProgressBar ticks every second, forever)."""
+
+    BAR = 32  # cells of the bar itself
 
     def __init__(self, *, id: str | None = None) -> None:
         super().__init__(id=id)
         self.fraction: float | None = 0.0
+        self.text = ""
 
-    def show(self, fraction: float | None) -> None:
-        if fraction != self.fraction:
-            self.fraction = fraction
+    def show(self, fraction: float | None, text: str) -> None:
+        if (fraction, text) != (self.fraction, self.text):
+            self.fraction, self.text = fraction, text
             self.refresh()
 
     def render(self) -> Text:
-        width = max(self.size.width - 5, 4)
-        text = Text(no_wrap=True)
+        width = min(self.BAR, max(self.size.width // 3, 8))
+        out = Text(no_wrap=True, overflow="ellipsis")
         if self.fraction is None:  # length unknown: a dashed bar, no number
-            text.append("╍" * width, "cyan")
-            return text
-        done = round(width * min(max(self.fraction, 0.0), 1.0))
-        text.append("━" * done, "bold cyan")
-        text.append("━" * (width - done), "bright_black")
-        text.append(f"{100 * self.fraction:4.0f}%")
-        return text
+            out.append("╍" * width, "cyan")
+            out.append("      ")
+        else:
+            done = round(width * min(max(self.fraction, 0.0), 1.0))
+            out.append("━" * done, "bold cyan")
+            out.append("━" * (width - done), "bright_black")
+            out.append(f"{100 * self.fraction:4.0f}%  ")
+        out.append(self.text)
+        return out
 
 
 _JOB_WORDS = {
