@@ -106,7 +106,11 @@ def _deg(value: float, latex: bool) -> str:
     return f"${num(value)}^\\circ$" if latex else f"{num(value)}°"
 
 
-def _cells(chain: DHChain, q: Sequence[float] | None, latex: bool) -> list[dict[str, str]]:
+def table_cells(
+    chain: DHChain, q: Sequence[float] | None = None, latex: bool = False
+) -> list[dict[str, str]]:
+    """Every frame's cells (i, name, joint, d, theta, a, alpha) as text: symbolic in the joint
+    variables when q is None, numbers at q otherwise."""
     out = []
     numeric = param_rows(chain, q) if q is not None else None
     for i, lk in enumerate(chain.links, start=1):
@@ -131,8 +135,8 @@ def _cells(chain: DHChain, q: Sequence[float] | None, latex: bool) -> list[dict[
     return out
 
 
-def _columns(convention: str, latex: bool) -> list[tuple[str, str]]:
-    """(key, header) pairs; Craig's column order for the modified convention."""
+def table_columns(convention: str, latex: bool = False) -> list[tuple[str, str]]:
+    """(key, header) of the parameter columns; Craig's order for the modified convention."""
     if latex:
         if convention == "modified":
             return [
@@ -152,11 +156,21 @@ def _columns(convention: str, latex: bool) -> list[tuple[str, str]]:
     return [("d", "di (mm)"), ("theta", "θi"), ("a", "ai (mm)"), ("alpha", "αi")]
 
 
-def _title(chain: DHChain, q: Sequence[float] | None) -> str:
+def table_title(chain: DHChain, q: Sequence[float] | None) -> str:
     title = f"{chain.name or 'D-H chain'}, {CONVENTION_TITLES[chain.convention]}"
     if q is not None:
         title += f", at q = ({q_text(chain, q)})"
     return title
+
+
+def limits_text(lk: DHLink) -> str:
+    """A joint's range as a person reads it: '-90..90°', '304.8..1270 mm' or 'none'."""
+    if lk.qlim is None:
+        return "none"
+    low, high = lk.qlim
+    if lk.is_revolute:
+        return f"{num(angle_deg(low), 3)}..{num(angle_deg(high), 3)}°"
+    return f"{num(low, 3)}..{num(high, 3)} mm"
 
 
 def q_text(chain: DHChain, q: Sequence[float]) -> str:
@@ -169,10 +183,15 @@ def q_text(chain: DHChain, q: Sequence[float]) -> str:
 
 def markdown_table(chain: DHChain, q: Sequence[float] | None = None) -> str:
     """The D-H table in Markdown: symbolic joint variables, or numbers at q."""
-    cols = [("i", "i"), ("name", "name"), ("joint", "joint"), *_columns(chain.convention, False)]
-    rows = _cells(chain, q, latex=False)
+    cols = [
+        ("i", "i"),
+        ("name", "name"),
+        ("joint", "joint"),
+        *table_columns(chain.convention, False),
+    ]
+    rows = table_cells(chain, q, latex=False)
     lines = [
-        f"**{_title(chain, q)}**",
+        f"**{table_title(chain, q)}**",
         "",
         "| " + " | ".join(h for _, h in cols) + " |",
         "|" + "|".join("---:" if k in ("i", "d", "a") else "---" for k, _ in cols) + "|",
@@ -184,10 +203,15 @@ def markdown_table(chain: DHChain, q: Sequence[float] | None = None) -> str:
 
 def latex_table(chain: DHChain, q: Sequence[float] | None = None) -> str:
     """The D-H table as a LaTeX ``tabular`` (plain \\hline rules: no extra packages)."""
-    cols = [("i", "$i$"), ("name", "name"), ("joint", "joint"), *_columns(chain.convention, True)]
-    rows = _cells(chain, q, latex=True)
+    cols = [
+        ("i", "$i$"),
+        ("name", "name"),
+        ("joint", "joint"),
+        *table_columns(chain.convention, True),
+    ]
+    rows = table_cells(chain, q, latex=True)
     lines = [
-        f"% {_title(chain, q)}",
+        f"% {table_title(chain, q)}",
         r"\begin{tabular}{"
         + " ".join("c" if k in ("i", "joint") else "l" if k == "name" else "r" for k, _ in cols)
         + "}",
@@ -223,8 +247,9 @@ def _latex_escape(text: str) -> str:
 def matrix_text(T: np.ndarray, digits: int = 3, indent: str = "") -> str:
     """A matrix as aligned rows of fixed-point numbers (no -0.000)."""
     cells = [[f"{(0.0 if abs(v) < 0.5 * 10**-digits else v):.{digits}f}" for v in row] for row in T]
-    width = max(len(c) for row in cells for c in row)
-    return "\n".join(indent + "  ".join(c.rjust(width) for c in row) for row in cells)
+    # one width for every matrix up to -9999.999 mm, so matrices printed together line up
+    width = max(digits + 6, *(len(c) for row in cells for c in row))
+    return "\n".join(indent + " ".join(c.rjust(width) for c in row) for row in cells)
 
 
 def frame_label(chain: DHChain, i: int) -> str:
@@ -235,11 +260,13 @@ def frame_label(chain: DHChain, i: int) -> str:
     return f"frame {i} ({name})" if name else f"frame {i}"
 
 
-def matrices_text(chain: DHChain, q: Sequence[float], digits: int = 3) -> str:
+def matrices_text(
+    chain: DHChain, q: Sequence[float], digits: int = 3, *, title: bool = True
+) -> str:
     """Every frame's A_i (relative to its parent) and cumulative T_0i at q, as plain text."""
     qs = [float(v) for v in np.ravel(q)]
     frames = chain.fkine_all(qs)
-    parts = [_title(chain, qs), ""]
+    parts = [table_title(chain, qs), ""] if title else []
     for i in range(1, chain.n + 1):
         parts.append(f"{frame_label(chain, i)}")
         parts.append(f"  A{i}: frame {i} in frame {i - 1}")
