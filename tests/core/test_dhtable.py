@@ -224,3 +224,11 @@ def test_loading_another_arm_is_undoable():
     assert t.n == 1 and t.rows[0].a == 5
     t.undo()
     assert t.n == 3
+
+
+def test_typing_the_value_already_there_is_no_edit():
+    t = DHTable.from_chain(load_preset("teachmover"))
+    before = snapshot(t)
+    t.set_cell(1, "a", "177.8")
+    t.set_cell(1, "name", "shoulder")
+    assert snapshot(t) == before and not t.can_undo

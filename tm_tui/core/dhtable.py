@@ -464,7 +464,8 @@ class DHTable:
             raise DHEditError(why)
         if column == "name":
             name = _clean_name(text, f"name of frame {i + 1}")
-            self._commit(rows=_put(self._rows, i, replace(self._rows[i], name=name)))
+            if name != self._rows[i].name:
+                self._commit(rows=_put(self._rows, i, replace(self._rows[i], name=name)))
             return f"frame {i + 1} named {name or '(none)'}"
         if column == "joint":
             return self.set_joint(i, text)
@@ -523,7 +524,8 @@ class DHTable:
                 q = _put(q, i, inside)
         else:
             new = replace(r, **{column: value})
-        self._commit(rows=_put(self._rows, i, new), q=q, coalesce=coalesce)
+        if new != r or q != self._q:  # typing the value already there changes nothing
+            self._commit(rows=_put(self._rows, i, new), q=q, coalesce=coalesce)
         return f"frame {i + 1}: {LABELS[column]} = {num(value)} {unit}{note}"
 
     def _clear_limits(self, i: int) -> str:

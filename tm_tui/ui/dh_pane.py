@@ -1,0 +1,852 @@
+"""D-H Assist: build any serial arm frame by frame and see what each D-H parameter does.
+
+The pane is thin: the table, its validation, modes and undo live in ``core.dhtable.DHTable``;
+the drawing in ``ui.dh_scene``; the views are the shared ``ProjectedView``. One edit, arrow by
+arrow: key -> action -> ``DHTable`` edit (validated, or refused with a message) -> ``_changed``
+-> new scene for the views, matrices panel, table cells, status line.
+
+Layout: a status line; the views (four at a large size, one at 80x24: ``v`` cycles) beside the
+matrices panel (A_i and T_0i of the active frame, or the m x 4 parameters, or the step-through);
+the table, one row per frame; a message line that becomes the edit bar when typing a value.
+"""
+
+from __future__ import annotations
+
+import re
+from pathlib import Path
+
+from rich.text import Text
+from textual import on
+from textual.app import ComposeResult
+from textual.binding import Binding
+from textual.containers import Container, Horizontal, VerticalScroll
+from textual.events import Key, Resize
+from textual.widget import Widget
+from textual.widgets import Input, Label
+from textual.widgets.input import Selection
+
+from tm_tui.core.dh import PRISMATIC, REVOLUTE
+from tm_tui.core.dhexport import (
+    frame_label,
+    latex_table,
+    markdown_table,
+    matrices_text,
+    num,
+    params_text,
+    table_title,
+)
+from tm_tui.core.dhfile import load_dh
+from tm_tui.core.dhtable import BUILD, COLUMNS, MAX_FRAMES, MOVE, DHEditError, DHTable
+from tm_tui.core.errors import DHFileError
+from tm_tui.core.presets import load_preset
+from tm_tui.core.tomlio import atomic_write_text
+from tm_tui.ui.dh_grid import DHGrid
+from tm_tui.ui.dh_scene import PROJECTIONS, TITLES, VIEWS, build_dh_scene, grow_box, view_bounds
+from tm_tui.ui.views import ProjectedView
+
+HEADERS = {
+    "name": "name",
+    "joint": "J",
+    "d": "d",
+    "theta": "θ",
+    "a": "a",
+    "alpha": "α",
+    "offset": "offset",
+    "q": "q",
+    "q_min": "min",
+    "q_max": "max",
+}
+FORMULA = {
+    "standard": "A = Rz(θ)·Tz(d)·Tx(a)·Rx(α)",
+    "modified": "A = Rx(α)·Tx(a)·Rz(θ)·Tz(d)",
+}
+EXPORTS = {".md": "Markdown table", ".tex": "LaTeX table", ".txt": "matrices as plain text"}
+# the view layouts `v` cycles through
+LAYOUTS = ("all", *VIEWS)
+
+
+class _SidePanel(VerticalScroll, can_focus=False):
+    """The matrices beside the views: scrolls, but never takes the table's focus."""
+
+
+class TextBlock(Widget):
+    """Lines of text that redraw without a layout pass unless their number changes (a Static
+    relayouts the screen on every update, which costs milliseconds per keypress)."""
+
+    DEFAULT_CSS = """
+    TextBlock {
+        height: auto;
+    }
+    """
+
+    def __init__(self, *, id: str | None = None, classes: str | None = None) -> None:
+        super().__init__(id=id, classes=classes)
+        self._text = Text()
+        self._lines = 1
+
+    @property
+    def content(self) -> Text:
+        return self._text
+
+    def update(self, text: Text) -> None:
+        if text == self._text:
+            return
+        lines = text.plain.count("\n") + 1
+        self._text = text
+        self.refresh(layout=lines != self._lines)
+        self._lines = lines
+
+    def get_content_height(self, container, viewport, width: int) -> int:
+        return self._lines
+
+    def render(self) -> Text:
+        return self._text
+
+
+def _slug(text: str) -> str:
+    return re.sub(r"[^a-z0-9]+", "-", text.lower()).strip("-") or "dh-table"
+
+
+class DHAssistPane(Widget):
+    """The D-H Assist tab: an editable D-H table, live views and matrices."""
+
+    DEFAULT_CSS = """
+    DHAssistPane {
+        layout: vertical;
+        height: 1fr;
+    }
+    DHAssistPane #dh-status {
+        height: 1;
+        background: $boost;
+        padding: 0 1;
+    }
+    DHAssistPane #dh-main {
+        height: 1fr;
+        min-height: 6;
+    }
+    DHAssistPane #dh-views {
+        layout: grid;
+        grid-size: 2 2;
+        width: 1fr;
+    }
+    DHAssistPane #dh-views.single {
+        grid-size: 1 1;
+    }
+    DHAssistPane #dh-views ProjectedView {
+        width: 1fr;
+        height: 1fr;
+    }
+    DHAssistPane .dh-hidden {
+        display: none;
+    }
+    DHAssistPane #dh-side {
+        width: 41;
+        border-left: vkey $foreground 20%;
+        padding: 0 0 0 1;
+    }
+    DHAssistPane #dh-message {
+        height: 1;
+        padding: 0 1;
+    }
+    DHAssistPane #dh-message.error {
+        color: $error;
+    }
+    DHAssistPane #dh-editbar {
+        height: 1;
+    }
+    DHAssistPane #dh-prompt {
+        padding: 0 1;
+        color: $accent;
+    }
+    DHAssistPane #dh-input {
+        border: none;
+        height: 1;
+        padding: 0;
+        width: 1fr;
+    }
+    """
+
+    BINDINGS = [
+        Binding(
+            "plus,equals_sign",
+            "nudge(1, False)",
+            "nudge",
+            key_display="+/-",
+            id="dh.nudge-up",
+            tooltip="nudge the selected parameter up a fine step (1 mm or 1°)",
+        ),
+        Binding(
+            "minus",
+            "nudge(-1, False)",
+            "nudge down",
+            show=False,
+            id="dh.nudge-down",
+            tooltip="nudge the selected parameter down a fine step",
+        ),
+        Binding(
+            "right_square_bracket",
+            "nudge(1, True)",
+            "coarse",
+            key_display="[ ]",
+            id="dh.coarse-up",
+            tooltip="nudge the selected parameter up a coarse step (10 mm or 15°)",
+        ),
+        Binding(
+            "left_square_bracket",
+            "nudge(-1, True)",
+            "coarse down",
+            show=False,
+            id="dh.coarse-down",
+            tooltip="nudge the selected parameter down a coarse step",
+        ),
+        Binding(
+            "m",
+            "toggle_mode",
+            "build/move",
+            id="dh.mode",
+            tooltip="Build mode (edit the structure) or Move mode (move the joints only)",
+        ),
+        Binding(
+            "t",
+            "toggle_joint",
+            "R/P",
+            id="dh.joint",
+            tooltip="make the active frame's joint revolute or prismatic",
+        ),
+        Binding(
+            "n", "frame_count", "frames", id="dh.frames", tooltip="set the total number of frames"
+        ),
+        Binding(
+            "c",
+            "toggle_convention",
+            "std/Craig",
+            show=False,
+            id="dh.convention",
+            tooltip="standard or modified (Craig) D-H convention",
+        ),
+        Binding(
+            "s",
+            "step(1)",
+            "step",
+            id="dh.step",
+            tooltip="step-through: the four elementary motions that build the active frame",
+        ),
+        Binding(
+            "S",
+            "step(-1)",
+            "step back",
+            show=False,
+            id="dh.step-back",
+            tooltip="step-through: one motion back",
+        ),
+        Binding(
+            "l",
+            "toggle_links",
+            "links",
+            show=False,
+            id="dh.links",
+            tooltip="show or hide the links",
+        ),
+        Binding(
+            "f",
+            "toggle_frames",
+            "frames on/off",
+            show=False,
+            id="dh.show-frames",
+            tooltip="show or hide the frame triads (the active frame always shows)",
+        ),
+        Binding(
+            "p",
+            "toggle_panel",
+            "A/T or table",
+            show=False,
+            id="dh.panel",
+            tooltip="beside the views: the active frame's A_i and T_0i, or the m x 4 D-H table",
+        ),
+        Binding(
+            "y",
+            "copy",
+            "copy",
+            show=False,
+            id="dh.copy",
+            tooltip="copy the matrices (or the m x 4 table) to the clipboard",
+        ),
+        Binding(
+            "v",
+            "cycle_view",
+            "view",
+            id="dh.view",
+            tooltip="all four views, or one: 3D, front, side, top",
+        ),
+        Binding(
+            "z", "fit", "fit", show=False, id="dh.fit", tooltip="zoom the views to fit the arm"
+        ),
+        Binding(
+            "h",
+            "home",
+            "home",
+            show=False,
+            id="dh.home",
+            tooltip="every joint variable back to 0 (or its nearest limit)",
+        ),
+        Binding("u", "undo", "undo", id="dh.undo", tooltip="undo the last change of the table"),
+        Binding("U", "redo", "redo", show=False, id="dh.redo", tooltip="redo what undo undid"),
+        Binding(
+            "o",
+            "open",
+            "open",
+            id="dh.open",
+            tooltip="open a preset (TeachMover, PUMA 560, ...), a file, or an empty table",
+        ),
+        Binding(
+            "ctrl+s",
+            "save",
+            "save",
+            show=False,
+            id="dh.save",
+            tooltip="save the D-H table as a TOML file",
+        ),
+        Binding(
+            "e",
+            "export",
+            "export",
+            id="dh.export",
+            tooltip="export the table as Markdown (.md) or LaTeX (.tex), the matrices as .txt",
+        ),
+    ]
+
+    def __init__(
+        self,
+        table: DHTable | None = None,
+        *,
+        ascii: bool | None = None,
+        name: str | None = None,
+        id: str | None = None,
+        classes: str | None = None,
+    ) -> None:
+        super().__init__(name=name, id=id, classes=classes)
+        self.table = table if table is not None else DHTable.from_chain(load_preset("teachmover"))
+        self.ascii = ascii
+        self.show_links = True
+        self.show_frames = True
+        self.step = 0  # 0: off; 1..4: the step-through of the active frame
+        self.panel = "matrices"  # or "params"
+        self.layout_choice: str | None = None  # None: by size; else one of LAYOUTS
+        self.path: Path | None = None  # the file last opened or saved
+        self._box = None
+        self._column = COLUMNS.index("a")  # the selected parameter
+        self._editing: tuple | None = None  # what the edit bar is typing
+        self._cells: list[list[Text]] = []  # what the table shows, to update only changes
+        self._panel_text = ""
+
+    # --- building the widgets ---------------------------------------------------------------------
+
+    def compose(self) -> ComposeResult:
+        yield TextBlock(id="dh-status")
+        with Horizontal(id="dh-main"):
+            with Container(id="dh-views"):
+                for kind in VIEWS:
+                    yield ProjectedView(
+                        PROJECTIONS[kind],
+                        ascii=bool(self.ascii),
+                        title=TITLES[kind],
+                        id=f"dh-view-{kind}",
+                    )
+            with _SidePanel(id="dh-side"):
+                yield TextBlock(id="dh-matrices")
+        yield DHGrid(
+            [HEADERS[k] for k in COLUMNS],
+            right=[k not in ("name", "joint") for k in COLUMNS],
+            id="dh-table",
+        )
+        yield TextBlock(id="dh-message")
+        with Horizontal(id="dh-editbar", classes="dh-hidden"):
+            yield Label(id="dh-prompt")
+            yield Input(id="dh-input", select_on_focus=False)
+
+    def on_mount(self) -> None:
+        if self.ascii is None:  # follow the app's --ascii when it has one
+            ascii = bool(getattr(self.app, "ascii", False))
+            for view in self.query(ProjectedView):
+                view.ascii = ascii
+        self._changed(new_table=True)
+        self.say("D-H Assist: arrows pick a frame and a parameter, +/- nudge it, Enter types it")
+
+    # --- reading for tests and the status line ------------------------------------------------
+
+    @property
+    def column(self) -> str:
+        """The selected parameter (a column key)."""
+        return COLUMNS[self._column]
+
+    @property
+    def panel_text(self) -> str:
+        """The matrices panel as plain text (what is shown beside the views)."""
+        return self._panel_text
+
+    @property
+    def message(self) -> str:
+        return self.query_one("#dh-message", TextBlock).content.plain
+
+    def views(self) -> list[ProjectedView]:
+        return list(self.query(ProjectedView))
+
+    # --- the one refresh path -------------------------------------------------------------------
+
+    def _changed(self, *, new_table: bool = False) -> None:
+        """Bring views, panel, table and status in line with the table model."""
+        t = self.table
+        if new_table:
+            self._box = None
+        self._box = grow_box(self._box, t)
+        scene = build_dh_scene(
+            t, links=self.show_links, frames=self.show_frames, step=self.step, box=self._box
+        )
+        for view in self.views():
+            view.bounds = view_bounds(self._box, view.projection)
+            view.set_scene(scene)
+        self._sync_table(rebuild=new_table)
+        self._update_panel()
+        self._update_status()
+
+    def _sync_table(self, rebuild: bool = False) -> None:
+        """The grid shows the table; it redraws only the rows whose text or style changed."""
+        t = self.table
+        grid = self.query_one("#dh-table", DHGrid)
+        cells = [[self._cell(i, key) for key in COLUMNS] for i in range(t.n)]
+        labels = [Text(str(i + 1), self._row_style(i)) for i in range(t.n)]
+        grid.set_rows(cells, labels)
+        if (grid.cursor_row, grid.cursor_column) != (t.active, self._column):
+            grid.move_cursor(row=t.active, column=self._column)
+
+    def _row_style(self, i: int) -> str:
+        return "bold green" if i == self.table.active else ""
+
+    def _cell(self, i: int, key: str) -> Text:
+        t = self.table
+        text = t.cell_text(i, key)
+        if t.unit(i, key) == "deg" and text != "none":
+            text += "°"
+        style = self._row_style(i)
+        if t.mode == MOVE and key != "q":
+            style += " dim"  # locked in Move mode
+        elif t.mode == BUILD and key == "q":
+            style += " dim"
+        return Text(text, style.strip())
+
+    def _update_panel(self) -> None:
+        t = self.table
+        side = self.query_one("#dh-side")
+        width = max(20, side.size.width - 1) if side.size.width else 40
+        if self.step:
+            text = step_panel(t, self.step)
+        elif self.panel == "params":
+            text = (
+                f"D-H parameters at the current pose (y copies)\n{params_text(t.chain, t.q_chain)}"
+            )
+        else:
+            text = matrices_panel(t, width)
+        self._panel_text = text
+        self.query_one("#dh-matrices", TextBlock).update(Text(text))
+
+    def _update_status(self) -> None:
+        t = self.table
+        r = t.row
+        wide = self.size.width >= 100
+        name = f" {r.name}" if r.name else ""
+        joint = r.joint if wide else ("R" if r.revolute else "P")
+        convention = f"{t.convention} {FORMULA[t.convention]}" if wide else f"{t.convention} D-H"
+        shown = [s for s, on in (("links", self.show_links), ("frames", self.show_frames)) if on]
+        parts = [
+            "MOVE" if t.mode == MOVE else "BUILD",
+            f"frame {t.active + 1}/{t.n}{name} {joint}",
+            convention,
+            "show " + "+".join(shown) if shown else "links and frames hidden",
+        ]
+        if self.step:
+            parts.append(f"step {self.step}/4")
+        sep = "  │  " if wide else " │ "
+        self.query_one("#dh-status", TextBlock).update(Text(sep.join(parts), no_wrap=True))
+
+    # --- layout -------------------------------------------------------------------------------
+
+    def on_resize(self, event: Resize) -> None:
+        self._apply_layout()
+        self._update_panel()
+        self._update_status()
+
+    def _apply_layout(self) -> None:
+        choice = self.layout_choice
+        if choice is None:  # four views when they can each be readable, else the 3D one
+            choice = "all" if self.size.width >= 100 and self.size.height >= 30 else "iso"
+        grid = self.query_one("#dh-views")
+        grid.set_class(choice != "all", "single")
+        for view in self.views():
+            kind = view.id.removeprefix("dh-view-")
+            view.set_class(choice != "all" and kind != choice, "dh-hidden")
+
+    def action_cycle_view(self) -> None:
+        current = self.layout_choice or (
+            "all" if self.size.width >= 100 and self.size.height >= 30 else "iso"
+        )
+        self.layout_choice = LAYOUTS[(LAYOUTS.index(current) + 1) % len(LAYOUTS)]
+        self._apply_layout()
+        self.say("all four views" if self.layout_choice == "all" else TITLES[self.layout_choice])
+
+    def action_fit(self) -> None:
+        self._changed(new_table=True)
+        self.say("views fitted to the arm")
+
+    # --- messages -----------------------------------------------------------------------------
+
+    def say(self, text: str, error: bool = False) -> None:
+        msg = self.query_one("#dh-message", TextBlock)
+        msg.update(Text(text, no_wrap=True, overflow="ellipsis"))
+        msg.set_class(error, "error")
+
+    def _try(self, fn, *args) -> bool:
+        """Run a table edit; show its message, or the refusal (the table is unchanged)."""
+        try:
+            message = fn(*args)
+        except DHEditError as exc:
+            self.say(str(exc), error=True)
+            return False
+        self.say(message)
+        self._changed()
+        return True
+
+    # --- selection ----------------------------------------------------------------------------
+
+    @on(DHGrid.CellHighlighted)
+    def _highlighted(self, event: DHGrid.CellHighlighted) -> None:
+        if isinstance(event, DHGrid.CellSelected):
+            return
+        self._column = event.column
+        if event.row != self.table.active and 0 <= event.row < self.table.n:
+            self.table.set_active(event.row)
+            self.step = 0
+            self._changed()  # the active frame is drawn green: new scene, panel, labels
+        else:
+            self._update_status()
+
+    def select(self, row: int, column: str | None = None) -> None:
+        """Make frame row+1 active and (optionally) select a parameter."""
+        if column is not None:
+            self._column = COLUMNS.index(column)
+        self.table.set_active(row)
+        self.step = 0
+        self._changed()
+
+    # --- editing ------------------------------------------------------------------------------
+
+    def action_nudge(self, direction: int, coarse: bool) -> None:
+        t = self.table
+        column = "q" if t.mode == MOVE else self.column  # Move mode moves only the joint
+        self._try(t.nudge, column, direction, coarse)
+
+    def action_toggle_mode(self) -> None:
+        t = self.table
+        self._try(t.set_mode, MOVE if t.mode == BUILD else BUILD)
+        if t.mode == MOVE:
+            self._column = COLUMNS.index("q")
+        elif self.column == "q":
+            self._column = COLUMNS.index(t.row.variable)
+        self._changed()
+
+    def action_toggle_joint(self) -> None:
+        t = self.table
+        self._try(t.set_joint, t.active, PRISMATIC if t.row.revolute else REVOLUTE)
+
+    def action_toggle_convention(self) -> None:
+        t = self.table
+        self._try(t.set_convention, "modified" if t.convention == "standard" else "standard")
+
+    def action_toggle_links(self) -> None:
+        self.show_links = not self.show_links
+        self._changed()
+        self.say(f"links {'shown' if self.show_links else 'hidden'}")
+
+    def action_toggle_frames(self) -> None:
+        self.show_frames = not self.show_frames
+        self._changed()
+        self.say(f"frames {'shown' if self.show_frames else 'hidden'} (the active one always)")
+
+    def action_toggle_panel(self) -> None:
+        self.panel = "params" if self.panel == "matrices" else "matrices"
+        self.step = 0
+        self._changed()
+        self.say(
+            "the m x 4 D-H parameters (y copies)"
+            if self.panel == "params"
+            else "A_i and T_0i of the active frame (y copies)"
+        )
+
+    def action_step(self, delta: int) -> None:
+        self.step = (self.step + delta) % 5
+        self._changed()
+        if self.step:
+            stage = self.table.step_through()[self.step - 1]
+            self.say(f"step {self.step}/4: {stage.step.text}")
+        else:
+            self.say("step-through off")
+
+    def action_home(self) -> None:
+        self._try(self.table.home)
+
+    def action_undo(self) -> None:
+        n = self.table.n
+        if self._try(self.table.undo) and self.table.n != n:
+            self._changed(new_table=False)
+
+    def action_redo(self) -> None:
+        self._try(self.table.redo)
+
+    def action_copy(self) -> None:
+        t = self.table
+        text = self._panel_text
+        if self.panel == "params" and not self.step:
+            text = f"{table_title(t.chain, t.q_chain)}\n{params_text(t.chain, t.q_chain)}\n"
+        self.app.copy_to_clipboard(text)
+        self.say("copied to the clipboard (in terminals that allow it); e exports to a file")
+
+    # --- the edit bar -----------------------------------------------------------------------------
+
+    @on(DHGrid.CellSelected)
+    def _selected(self, event: DHGrid.CellSelected) -> None:
+        event.stop()
+        self.edit_cell(event.row, COLUMNS[event.column])
+
+    def on_key(self, event: Key) -> None:
+        # typing a number on the table starts editing the cell with it, as in a spreadsheet
+        grid = self.query_one("#dh-table", DHGrid)
+        if (
+            self._editing is None
+            and grid.has_focus
+            and event.character
+            and (event.character.isdigit() or event.character == ".")
+        ):
+            event.stop()
+            self.edit_cell(self.table.active, self.column, initial=event.character)
+
+    def edit_cell(self, row: int, column: str, initial: str | None = None) -> None:
+        t = self.table
+        why = t.refusal(row, column)
+        if why:
+            self.say(why, error=True)
+            return
+        unit = t.unit(row, column)
+        label = f"frame {row + 1} {HEADERS[column]}" + (f" ({unit})" if unit else "")
+        if column == "joint":
+            label += " R or P"
+        value = t.cell_text(row, column) if initial is None else initial
+        # Enter: the old value is selected, so typing replaces it; a typed digit starts afresh
+        self._open_editbar(("cell", row, column), f"{label}:", value, select=initial is None)
+
+    def action_frame_count(self) -> None:
+        if self.table.mode == MOVE:
+            self.say("Move mode locks the structure: m for Build mode", error=True)
+            return
+        self._open_editbar(("frames",), f"total frames (1-{MAX_FRAMES}):", str(self.table.n))
+
+    def action_save(self) -> None:
+        default = self.path or Path(f"{_slug(self.table.name)}.toml")
+        self._open_editbar(("save",), "save D-H table as:", str(default))
+
+    def action_export(self) -> None:
+        stem = (self.path.stem if self.path else None) or _slug(self.table.name)
+        self._open_editbar(("export",), "export (.md, .tex, or .txt matrices):", f"{stem}.md")
+
+    def _open_editbar(self, what: tuple, prompt: str, value: str, select: bool = False) -> None:
+        self._editing = what
+        self.query_one("#dh-prompt", Label).update(prompt)
+        box = self.query_one("#dh-input", Input)
+        box.value = value
+        self.query_one("#dh-editbar").remove_class("dh-hidden")
+        self.say("Enter applies, Tab cancels")
+        box.focus()
+        if select:
+            box.selection = Selection(0, len(value))
+        else:
+            box.cursor_position = len(value)
+
+    def _close_editbar(self) -> None:
+        self._editing = None
+        self.query_one("#dh-editbar").add_class("dh-hidden")
+        self.query_one("#dh-table", DHGrid).focus()
+
+    def cancel_edit(self) -> None:
+        """Close the edit bar without changing anything."""
+        if self._editing is not None:
+            self._close_editbar()
+            self.say("edit cancelled; nothing changed")
+
+    def on_descendant_blur(self, event) -> None:
+        # leaving the edit bar (Tab, a click, another tab) cancels it
+        if self._editing is not None and getattr(event.widget, "id", None) == "dh-input":
+            self.cancel_edit()
+
+    def on_input_submitted(self, event: Input.Submitted) -> None:
+        if event.input.id != "dh-input" or self._editing is None:
+            return
+        event.stop()
+        self.submit(event.value)
+
+    def submit(self, text: str) -> bool:
+        """Apply what the edit bar holds. On a refusal the bar stays open with the text, so
+        the student can fix it; the message line above it says why."""
+        what = self._editing
+        if what is None:
+            return False
+        kind = what[0]
+        ok = False
+        if kind == "cell":
+            ok = self._try(self.table.set_cell, what[1], what[2], text)
+        elif kind == "frames":
+            try:
+                frames = int(text.strip())
+            except ValueError:
+                self.say(f"total frames must be a whole number 1 to {MAX_FRAMES}", error=True)
+            else:
+                ok = self._try(self.table.set_frame_count, frames)
+        elif kind == "save":
+            ok = self.save_to(text.strip())
+        elif kind == "export":
+            ok = self.export_to(text.strip())
+        if ok:
+            self._close_editbar()
+        return ok
+
+    # --- files ------------------------------------------------------------------------------------
+
+    def save_to(self, path_text: str) -> bool:
+        if not path_text:
+            self.say("type a file name", error=True)
+            return False
+        path = Path(path_text).expanduser()
+        if path.suffix != ".toml":
+            path = (
+                path.with_suffix(path.suffix + ".toml")
+                if path.suffix
+                else path.with_suffix(".toml")
+            )
+        try:
+            self.table.save(path)
+        except OSError as exc:
+            self.say(f"{path}: not saved ({exc.strerror or exc}); nothing was overwritten", True)
+            return False
+        self.path = path
+        self.say(f"saved {path} ({self.table.n} frames)")
+        return True
+
+    def export_to(self, path_text: str) -> bool:
+        path = Path(path_text).expanduser()
+        if path.suffix not in EXPORTS:
+            choices = ", ".join(f"{k} {v}" for k, v in EXPORTS.items())
+            self.say(f"export to which format? end the name with {choices}", error=True)
+            return False
+        t = self.table
+        if path.suffix == ".md":
+            text = markdown_table(t.chain)
+        elif path.suffix == ".tex":
+            text = latex_table(t.chain)
+        else:
+            text = (
+                f"{table_title(t.chain, t.q_chain)}\n{params_text(t.chain, t.q_chain)}\n\n"
+                + matrices_text(t.chain, t.q_chain, title=False)
+            )
+        try:
+            atomic_write_text(path, text)
+        except OSError as exc:
+            self.say(f"{path}: not written ({exc.strerror or exc})", error=True)
+            return False
+        self.say(f"exported the {EXPORTS[path.suffix]} to {path}")
+        return True
+
+    def action_open(self) -> None:
+        from tm_tui.ui.dh_dialogs import DHOpenScreen
+
+        self.app.push_screen(DHOpenScreen(self.table.n), self._opened)
+
+    def _opened(self, choice) -> None:
+        if choice is None:
+            return
+        if choice.kind == "preset":
+            self.load_chain(load_preset(choice.value))
+        elif choice.kind == "empty":
+            self.load_table(DHTable.empty(choice.frames, self.table.convention))
+        else:
+            self.open_file(choice.value)
+
+    def open_file(self, path_text: str) -> bool:
+        path = Path(path_text).expanduser()
+        try:
+            chain = load_dh(path)
+        except DHFileError as exc:
+            self.say(f"not opened: {exc}", error=True)  # the table is unchanged
+            return False
+        self.load_chain(chain)
+        self.path = path
+        return True
+
+    def load_chain(self, chain) -> None:
+        """Put another arm in the table (undoable), Build mode, frame 1 active."""
+        if self.table.mode == MOVE:
+            self.table.set_mode(BUILD)
+        self._try(self.table.replace_with, chain)
+        self.step = 0
+        self._changed(new_table=True)
+
+    def load_table(self, table: DHTable) -> None:
+        """Start afresh with another table (a new, empty one: undo does not reach back)."""
+        self.table = table
+        self.step = 0
+        self.path = None
+        self._changed(new_table=True)
+        self.say(f"empty table, {table.n} frames: Enter types a value, +/- nudges it")
+
+
+def matrices_panel(t: DHTable, width: int) -> str:
+    """The active frame's A_i (in its parent) and T_0i (in the base), and the tip."""
+    i = t.active
+    r = t.row
+    a_rows, t_rows = _fit_matrix(t.A(i)), _fit_matrix(t.T(i))
+    parent = "frame 0 (base)" if i == 0 else f"frame {i}"
+    q = t.cell_text(i, "q") + ("°" if r.revolute else " mm")
+    lines = [f"{frame_label(t.chain, i + 1)} {'R' if r.revolute else 'P'}, q = {q}"]
+    w = len(a_rows[0])
+    if width >= 2 * w + 3:  # side by side
+        lines.append(f"A{i + 1} in {parent}".ljust(w + 3) + f"T0{i + 1} in the base")
+        lines += [f"{a}   {b}" for a, b in zip(a_rows, t_rows, strict=True)]
+    else:
+        lines.append(f"A{i + 1}: frame {i + 1} in {parent}")
+        lines += a_rows
+        lines.append(f"T0{i + 1}: frame {i + 1} in the base frame")
+        lines += t_rows
+    x, y, z = (num(v, 1) for v in t.tip)
+    lines.append(f"tip (frame {t.n}): {x}, {y}, {z} mm")
+    return "\n".join(lines)
+
+
+def step_panel(t: DHTable, step: int) -> str:
+    """Step ``step`` (1..4) of the active frame: the elementary matrix and the frame so far."""
+    i = t.active
+    stages = t.step_through()
+    stage = stages[step - 1]
+    so_far = "·".join(s.step.op for s in stages[:step])
+    lines = [
+        f"step {step}/4 of frame {i + 1}: {stage.step.label}",
+        stage.step.text,
+        f"{stage.step.op}:",
+        *_fit_matrix(stage.step.matrix),
+        f"{so_far}: the frame so far, in frame {i}",
+        *_fit_matrix(stage.step.frame),
+        f"= A{i + 1} (s: leave the step-through)" if step == 4 else "s: next step, S: back",
+    ]
+    return "\n".join(lines)
+
+
+def _fit_matrix(M) -> list[str]:
+    """A 4x4 matrix as rows, 3 decimals, columns as narrow as the numbers allow."""
+    cells = [[f"{(0.0 if abs(v) < 5e-4 else v):.3f}" for v in row] for row in M]
+    width = max(len(c) for row in cells for c in row)
+    return [" ".join(c.rjust(width) for c in row) for row in cells]
