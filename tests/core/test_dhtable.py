@@ -232,3 +232,18 @@ def test_typing_the_value_already_there_is_no_edit():
     t.set_cell(1, "a", "177.8")
     t.set_cell(1, "name", "shoulder")
     assert snapshot(t) == before and not t.can_undo
+
+
+def test_undo_in_move_mode_moves_joints_but_keeps_the_structure():
+    t = DHTable.empty(2)
+    t.set_cell(0, "a", "100")
+    t.set_mode(MOVE)
+    t.set_q(0, 30)
+    t.undo()  # the joint move: allowed
+    assert t.q == (0, 0)
+    with pytest.raises(DHEditError, match="switch to Build mode to undo"):
+        t.undo()
+    assert t.rows[0].a == 100
+    t.set_mode(BUILD)
+    t.undo()
+    assert t.rows[0].a == 0

@@ -218,3 +218,17 @@ def test_snapshot(snap_compare, size):
         await pilot.pause()
 
     assert snap_compare(Host(), terminal_size=size, run_before=setup)
+
+
+async def test_a_long_table_scrolls_to_the_active_frame_at_80x24():
+    app = Host(DHTable.empty(12))
+    async with app.run_test(size=(80, 24)) as pilot:
+        pane = app.query_one(DHAssistPane)
+        grid = pane.query_one(DHGrid)
+        await pilot.pause()
+        assert grid.size.height < 13  # not every row fits
+        await pilot.press("end", "pageup", "pagedown")  # to frame 12 (pagedown: +10 rows)
+        await pilot.press("down")
+        lines = [grid.render_line(y).text for y in range(grid.size.height)]
+        assert pane.table.active == 11 and lines[-1].split()[0] == "12"
+        assert lines[1].startswith("▲")  # rows above are hidden, and it says so

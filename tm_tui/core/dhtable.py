@@ -329,6 +329,7 @@ class DHTable:
     def undo(self) -> str:
         if not self._undo:
             raise DHEditError("nothing to undo")
+        self._check_unlocked(self._undo[-1][0], "undo")
         state, _ = self._undo.pop()
         self._redo.append(self._state())
         self._restore(state)
@@ -338,11 +339,24 @@ class DHTable:
     def redo(self) -> str:
         if not self._redo:
             raise DHEditError("nothing to redo")
+        self._check_unlocked(self._redo[-1], "redo")
         state = self._redo.pop()
         self._undo.append((self._state(), None))
         self._restore(state)
         self._removed = []
         return "redone"
+
+    def _check_unlocked(self, state: _State, what: str) -> None:
+        """In Move mode, undo and redo may move joints but not change the locked structure."""
+        same = (state.rows, state.convention, state.name) == (
+            self._rows,
+            self._convention,
+            self._name,
+        )
+        if self.mode == MOVE and not same:
+            raise DHEditError(
+                f"the last change was to the structure: switch to Build mode to {what} it"
+            )
 
     def _state(self) -> _State:
         return _State(self._rows, self._q, self._convention, self._name)

@@ -594,9 +594,7 @@ class DHAssistPane(Widget):
         self._try(self.table.home)
 
     def action_undo(self) -> None:
-        n = self.table.n
-        if self._try(self.table.undo) and self.table.n != n:
-            self._changed(new_table=False)
+        self._try(self.table.undo)
 
     def action_redo(self) -> None:
         self._try(self.table.redo)
