@@ -36,6 +36,12 @@ PRISMATIC_STYLE = "yellow"
 BASE_STYLE = "blue"
 AXIS_STYLES = ("red", "green", "blue")  # x, y, z, as the views' triads
 
+# Who wins a shared cell (higher draws over lower). Every style has its own priority, so the
+# picture never depends on the order the rasteriser happens to group equal priorities in.
+P_BASE, P_LINK, P_REVOLUTE, P_PRISMATIC, P_TIP = 1, 2, 3, 4, 5
+P_AXES = (8, 7, 6)  # x over y over z, like the views' own triads
+P_STEP_PATH, P_ACTIVE, P_STEP = 9, 10, 11
+
 
 Box = tuple[np.ndarray, np.ndarray]  # (lo, hi) corners of a 3D box, mm
 MIN_HALF_SPAN = 120.0  # mm: an empty table still shows a readable patch of space
@@ -103,28 +109,31 @@ def build_dh_scene(
     origins = T[:, :3, 3]
     standard = table.convention == "standard"
     active = table.active + 1  # frame number; frame 0 is the base
-    items: list[Primitive] = [Marker(origins[0], "+", 2.5, BASE_STYLE, 2)]
+    items: list[Primitive] = [Marker(origins[0], "+", 2.5, BASE_STYLE, P_BASE)]
     if links:
-        items.append(Polyline(link_path(table, T), LINK_STYLE, 3))
+        items.append(Polyline(link_path(table, T), LINK_STYLE, P_LINK))
         # each joint as a stretch of its axis: z(i) in standard D-H, z(i+1) in modified
         at = T[:-1] if standard else T[1:]
-        for kind, style in (("revolute", JOINT_STYLE), ("prismatic", PRISMATIC_STYLE)):
+        for kind, style, prio in (
+            ("revolute", JOINT_STYLE, P_REVOLUTE),
+            ("prismatic", PRISMATIC_STYLE, P_PRISMATIC),
+        ):
             axes = [F for F, r in zip(at, table.rows, strict=True) if r.joint == kind]
             if axes:
-                items.append(_joint_axes(axes, 0.45 * length, style))
-        items.append(Marker(origins[-1], "o", 1.5, JOINT_STYLE, 4))
+                items.append(_joint_axes(axes, 0.45 * length, style, prio))
+        items.append(Marker(origins[-1], "o", 1.5, JOINT_STYLE, P_TIP))
     if frames:
         others = [F for i, F in enumerate(T) if i != active]
-        items += _axes(others, length, AXIS_STYLES, 5)
+        items += _axes(others, length, AXIS_STYLES, P_AXES)
         items += [Label(F[:3, 3], str(i), AXIS_STYLES[0]) for i, F in enumerate(T) if i != active]
     # the active frame always shows, in green, with its axes named (colour no longer tells them)
-    items += _named_triad(T[active], length, ACTIVE_STYLE, str(active), 7)
+    items += _named_triad(T[active], length, ACTIVE_STYLE, str(active), P_ACTIVE)
     if step:
         stages = table.step_through()
         stage = stages[step - 1]
         path = np.vstack([origins[active - 1], *(s.world[:3, 3] for s in stages[:step])])
-        items.append(Polyline(path, STEP_STYLE, 6))
-        items += _named_triad(stage.world, length * 0.8, STEP_STYLE, stage.step.op, 8)
+        items.append(Polyline(path, STEP_STYLE, P_STEP_PATH))
+        items += _named_triad(stage.world, length * 0.8, STEP_STYLE, stage.step.op, P_STEP)
     return Scene.of(items)
 
 
@@ -143,7 +152,7 @@ def link_path(table: DHTable, T: np.ndarray) -> np.ndarray:
     return np.array(points)
 
 
-def _axes(frames: list[np.ndarray], length: float, styles, priority: int) -> list[Polyline]:
+def _axes(frames: list[np.ndarray], length: float, styles, priorities) -> list[Polyline]:
     """The x, y and z axes of many frames as three polylines (NaN rows break them): three
     rasteriser calls per view, however many frames."""
     if not frames:
@@ -155,16 +164,17 @@ def _axes(frames: list[np.ndarray], length: float, styles, priority: int) -> lis
     for k in range(3):
         tips = o + length * F[:, :3, k]
         pts = np.stack((o, tips, gap), axis=1).reshape(-1, 3)
-        out.append(Polyline(pts, styles[k], priority))
+        out.append(Polyline(pts, styles[k], priorities[k]))
     return out
 
 
-def _joint_axes(frames: list[np.ndarray], half: float, style: str) -> Polyline:
+def _joint_axes(frames: list[np.ndarray], half: float, style: str, priority: int) -> Polyline:
     """Short segments along each frame's z axis, centred on its origin, as one polyline."""
     F = np.asarray(frames)
     o, z = F[:, :3, 3], F[:, :3, 2]
     gap = np.full_like(o, np.nan)
-    return Polyline(np.stack((o - half * z, o + half * z, gap), axis=1).reshape(-1, 3), style, 4)
+    pts = np.stack((o - half * z, o + half * z, gap), axis=1).reshape(-1, 3)
+    return Polyline(pts, style, priority)
 
 
 def _named_triad(F: np.ndarray, length: float, style: str, label: str, priority: int) -> list:
