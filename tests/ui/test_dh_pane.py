@@ -5,6 +5,7 @@ import re
 import numpy as np
 import pytest
 from textual.app import App, ComposeResult
+from textual.events import Key
 from textual.widgets import Footer
 
 from tm_tui.core.dhexport import markdown_table
@@ -161,7 +162,7 @@ async def test_save_reload_and_export(tmp_path):
         pane.submit("200")
         path = tmp_path / "arm.toml"
         await pilot.press("ctrl+s")
-        pane.query_one("#dh-input").value = str(path)  # typing a long path costs seconds
+        pane.query_one(DHGrid).editor.text = str(path)  # typing a long path costs seconds
         await pilot.press("enter")
         assert path.exists() and "saved" in pane.message
         rows = pane.table.rows
@@ -232,3 +233,19 @@ async def test_a_long_table_scrolls_to_the_active_frame_at_80x24():
         lines = [grid.render_line(y).text for y in range(grid.size.height)]
         assert pane.table.active == 11 and lines[-1].split()[0] == "12"
         assert lines[1].startswith("▲")  # rows above are hidden, and it says so
+
+
+async def test_a_burst_of_keys_is_applied_in_the_order_typed():
+    # tmux, a paste or a slow SSH link deliver keys faster than the app handles them
+    app = Host(DHTable.empty(2))
+    async with app.run_test(size=(80, 24)) as pilot:
+        pane = app.query_one(DHAssistPane)
+        burst = [*"ll195", "enter", *"rrr90", "enter", "down", *"lll7", "space", "i", "n", "enter"]
+        names = {"l": "left", "r": "right"}
+        for k in burst:
+            key = names.get(k, k)
+            char = {"space": " ", "enter": "\r"}.get(key, k if len(k) == 1 else None)
+            app.post_message(Key(key, char))  # no pause between keys
+        await pilot.pause()
+        rows = pane.table.rows
+        assert (rows[0].d, rows[0].alpha, rows[1].d) == (195, 90, 177.8)

@@ -39,15 +39,18 @@ class DHOpenScreen(ModalScreen[OpenChoice | None]):
         background: $panel;
         padding: 0 1;
     }
-    DHOpenScreen OptionList {
+    DHOpenScreen OptionList, DHOpenScreen OptionList:focus {
         height: auto;
-        max-height: 14;
+        max-height: 12;
         border: none;
         padding: 0;
+        margin: 1 0;
     }
-    DHOpenScreen Input {
-        border: tall $border-blurred;
-        margin: 0;
+    DHOpenScreen Input, DHOpenScreen Input:focus {
+        border: none;
+        height: 1;
+        padding: 0 1;
+        background: $boost;
     }
     DHOpenScreen .dh-hint {
         color: $text-muted;
@@ -64,13 +67,15 @@ class DHOpenScreen(ModalScreen[OpenChoice | None]):
         options = []
         for p in PRESETS:
             n = load_preset(p.key).n
-            options.append(Option(f"{p.title}  ({n} frames: {p.summary})", id=f"preset:{p.key}"))
-        for n in sorted({self.empty_frames, 1, 2, 3, 6}):
-            options.append(Option(f"Empty table, {n} frame{'s' * (n != 1)}", id=f"empty:{n}"))
+            options.append(Option(f"{p.title} ({n} frames)", id=f"preset:{p.key}"))
+        n = self.empty_frames
+        options.append(
+            Option(f"Empty table, {n} frame{'s' * (n != 1)} (n changes the count)", id=f"empty:{n}")
+        )
         with Vertical():
             yield Label("[b]Open a D-H table[/b]")
             yield OptionList(*options, id="dh-open-list")
-            yield Label("or type a file path and press Enter:", classes="dh-hint")
+            yield Label("or type a D-H table file and press Enter:", classes="dh-hint")
             yield Input(placeholder="programs/dh/teachmover.toml", id="dh-open-path")
 
     def on_option_list_option_selected(self, event: OptionList.OptionSelected) -> None:

@@ -6,22 +6,39 @@ only the rows whose cells, highlight or cursor changed. It shows a header, a fra
 per row and a window of rows that follows the cursor when the table is taller than the space.
 
 Keys: arrows move the cursor, Home/End go to the first/last column, Page Up/Down jump, Enter
-posts ``CellSelected``. A click selects the cell under the mouse.
+selects. A click selects the cell under the mouse.
+
+Keys are handled in ``on_key``, in the order they arrive, and handed to the pane (a
+``GridHandler``) there rather than through bindings: Textual runs bindings after a key has
+bubbled up to the app, while the grid goes on with the next key of a fast burst (pasted, sent
+by tmux, or batched by a slow SSH link), so "down, 1, 9, 5, enter" could act as "1, down, 9...".
+While a value is typed the grid keeps the focus and a ``LineEditor`` takes every key.
 """
 
 from __future__ import annotations
 
 from collections.abc import Sequence
 from functools import lru_cache
+from typing import Protocol
 
 from rich.segment import Segment
 from rich.style import Style
 from rich.text import Text
-from textual.binding import Binding
-from textual.events import Click
+from textual.events import Click, Key
 from textual.message import Message
 from textual.strip import Strip
 from textual.widget import Widget
+
+
+class GridHandler(Protocol):
+    """What the grid calls, in the order keys arrive (the pane implements it)."""
+
+    def grid_highlight(self, row: int, column: int) -> None: ...
+    def grid_select(self, row: int, column: int) -> None: ...
+    async def grid_key(self, key: str, character: str | None) -> bool: ...
+    async def grid_submit(self, text: str) -> None: ...
+    def grid_cancel(self) -> None: ...
+    def grid_edit_changed(self) -> None: ...
 
 
 @lru_cache(maxsize=64)
@@ -54,17 +71,15 @@ class DHGrid(Widget, can_focus=True):
     }
     """
 
-    BINDINGS = [
-        Binding("up", "move(-1, 0)", "up", show=False),
-        Binding("down", "move(1, 0)", "down", show=False),
-        Binding("left", "move(0, -1)", "left", show=False),
-        Binding("right", "move(0, 1)", "right", show=False),
-        Binding("home", "edge(-1)", "first column", show=False),
-        Binding("end", "edge(1)", "last column", show=False),
-        Binding("pageup", "move(-10, 0)", "page up", show=False),
-        Binding("pagedown", "move(10, 0)", "page down", show=False),
-        Binding("enter", "select", "edit", show=False),
-    ]
+    # navigation, in on_key (not bindings: see the module docstring)
+    MOVES = {
+        "up": (-1, 0),
+        "down": (1, 0),
+        "left": (0, -1),
+        "right": (0, 1),
+        "pageup": (-10, 0),
+        "pagedown": (10, 0),
+    }
 
     class CellHighlighted(Message):
         """The cursor moved to (row, column)."""
@@ -104,6 +119,8 @@ class DHGrid(Widget, can_focus=True):
         self._cache: dict[int, tuple[tuple, Strip]] = {}
         self.render_count = 0  # rows rendered (tests and the benchmark read it)
         self._laid_out_rows = -1
+        self.editor: LineEditor | None = None
+        self.handler: GridHandler | None = None  # the pane: told of every key, in order
 
     # --- content ------------------------------------------------------------------------------
 
@@ -150,7 +167,10 @@ class DHGrid(Widget, can_focus=True):
         self._go(self.cursor_row, 0 if side < 0 else len(self.headers) - 1)
 
     def action_select(self) -> None:
-        self.post_message(self.CellSelected(self, self.cursor_row, self.cursor_column))
+        if self.handler is not None:
+            self.handler.grid_select(self.cursor_row, self.cursor_column)
+        else:
+            self.post_message(self.CellSelected(self, self.cursor_row, self.cursor_column))
 
     def _go(self, row: int, column: int) -> None:
         row = max(0, min(row, len(self._rows) - 1))
@@ -159,9 +179,72 @@ class DHGrid(Widget, can_focus=True):
             self.cursor_row, self.cursor_column = row, column
             self._follow()
             self.refresh()
-            self.post_message(self.CellHighlighted(self, row, column))
+            if self.handler is not None:
+                self.handler.grid_highlight(row, column)
+            else:
+                self.post_message(self.CellHighlighted(self, row, column))
+
+    # --- keys: everything in order, in this widget's own queue -----------------------------
+
+    def start_edit(self, text: str, *, select: bool = False) -> None:
+        """Capture keys into a one-line editor until Enter or Tab; ``select`` makes the first
+        typed key replace the text."""
+        self.editor = LineEditor(text, select=select)
+        if self.handler is not None:
+            self.handler.grid_edit_changed()
+
+    def stop_edit(self) -> None:
+        self.editor = None
+
+    async def on_key(self, event: Key) -> None:
+        handler = self.handler
+        ed = self.editor
+        if ed is not None:
+            # every key belongs to the editor while it is open: none may reach a binding
+            event.stop()
+            event.prevent_default()
+            outcome = ed.key(event.key, event.character)
+            if handler is None:
+                return
+            if outcome == "submit":
+                await handler.grid_submit(ed.text)  # closes the editor when the value is taken
+            elif outcome == "cancel":
+                self.editor = None
+                handler.grid_cancel()
+            else:
+                handler.grid_edit_changed()
+            return
+        move = self.MOVES.get(event.key)
+        if move is not None or event.key in ("home", "end", "enter"):
+            event.stop()
+            event.prevent_default()
+            if event.key == "enter":
+                self.action_select()
+            elif move is None:
+                self.action_edge(-1 if event.key == "home" else 1)
+            else:
+                self.action_move(*move)
+            return
+        if handler is not None and await handler.grid_key(event.key, event.character):
+            event.stop()
+            event.prevent_default()
+
+    def on_paste(self, event) -> None:
+        if self.editor is not None:
+            event.stop()
+            self.editor.insert(event.text.splitlines()[0] if event.text else "")
+            if self.handler is not None:
+                self.handler.grid_edit_changed()
+
+    def on_blur(self) -> None:
+        if self.editor is not None:
+            self.editor = None
+            if self.handler is not None:
+                self.handler.grid_cancel()
 
     def on_click(self, event: Click) -> None:
+        if self.editor is not None:
+            return
         y = event.y - 1  # below the header
         if y < 0:
             return
@@ -251,3 +334,62 @@ class DHGrid(Widget, can_focus=True):
                 style = style + cursor_style
             segs.append(Segment(padded, style))
         return Strip(segs).adjust_cell_length(width, base)
+
+
+class LineEditor:
+    """A one-line text editor driven by key names: the grid's edit bar, no widget of its own."""
+
+    def __init__(self, text: str = "", *, select: bool = False) -> None:
+        self.text = text
+        self.cursor = len(text)
+        self.selected = select and bool(text)  # the whole text, replaced by the first key
+
+    def insert(self, chars: str) -> None:
+        if self.selected:
+            self.text, self.cursor, self.selected = "", 0, False
+        self.text = self.text[: self.cursor] + chars + self.text[self.cursor :]
+        self.cursor += len(chars)
+
+    def key(self, key: str, character: str | None) -> str | None:
+        """Apply one key; returns "submit", "cancel" or None."""
+        if key == "enter":
+            return "submit"
+        if key in ("tab", "shift+tab"):
+            return "cancel"
+        selected, self.selected = self.selected, False
+        if key == "backspace":
+            if selected:
+                self.text, self.cursor = "", 0
+            elif self.cursor:
+                self.text = self.text[: self.cursor - 1] + self.text[self.cursor :]
+                self.cursor -= 1
+        elif key == "delete":
+            if selected:
+                self.text, self.cursor = "", 0
+            else:
+                self.text = self.text[: self.cursor] + self.text[self.cursor + 1 :]
+        elif key == "left":
+            self.cursor = 0 if selected else max(0, self.cursor - 1)
+        elif key == "right":
+            self.cursor = min(len(self.text), self.cursor + 1)
+        elif key in ("home", "ctrl+a"):
+            self.cursor = 0
+        elif key in ("end", "ctrl+e"):
+            self.cursor = len(self.text)
+        elif key == "ctrl+u":
+            self.text, self.cursor = self.text[self.cursor :], 0
+        elif key == "ctrl+k":
+            self.text = self.text[: self.cursor]
+        elif character and character.isprintable():
+            self.selected = selected
+            self.insert(character)
+        return None
+
+    def render(self, style_cursor: str = "reverse") -> Text:
+        """The text with the cursor (or the selection) shown."""
+        if self.selected:
+            return Text(self.text, style_cursor)
+        out = Text(self.text[: self.cursor])
+        out.append(self.text[self.cursor : self.cursor + 1] or " ", style_cursor)
+        out.append(self.text[self.cursor + 1 :])
+        return out

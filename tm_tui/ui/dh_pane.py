@@ -16,14 +16,12 @@ import re
 from pathlib import Path
 
 from rich.text import Text
-from textual import on
 from textual.app import ComposeResult
 from textual.binding import Binding
 from textual.containers import Container, Horizontal, VerticalScroll
-from textual.events import Key, Resize
+from textual.events import Resize
 from textual.widget import Widget
-from textual.widgets import Input, Label
-from textual.widgets.input import Selection
+from textual.widgets import Label
 
 from tm_tui.core.dh import PRISMATIC, REVOLUTE
 from tm_tui.core.dhexport import (
@@ -158,10 +156,7 @@ class DHAssistPane(Widget):
         padding: 0 1;
         color: $accent;
     }
-    DHAssistPane #dh-input {
-        border: none;
-        height: 1;
-        padding: 0;
+    DHAssistPane #dh-edit-text {
         width: 1fr;
     }
     """
@@ -360,11 +355,13 @@ class DHAssistPane(Widget):
             id="dh-table",
         )
         yield TextBlock(id="dh-message")
-        with Horizontal(id="dh-editbar", classes="dh-hidden"):
+        with Horizontal(id="dh-editbar"):
             yield Label(id="dh-prompt")
-            yield Input(id="dh-input", select_on_focus=False)
+            yield TextBlock(id="dh-edit-text")
 
     def on_mount(self) -> None:
+        self.query_one("#dh-editbar").display = False
+        self.query_one("#dh-table", DHGrid).handler = self
         if self.ascii is None:  # follow the app's --ascii when it has one
             ascii = bool(getattr(self.app, "ascii", False))
             for view in self.query(ProjectedView):
@@ -517,17 +514,39 @@ class DHAssistPane(Widget):
 
     # --- selection ----------------------------------------------------------------------------
 
-    @on(DHGrid.CellHighlighted)
-    def _highlighted(self, event: DHGrid.CellHighlighted) -> None:
-        if isinstance(event, DHGrid.CellSelected):
-            return
-        self._column = event.column
-        if event.row != self.table.active and 0 <= event.row < self.table.n:
-            self.table.set_active(event.row)
+    # --- the grid's keys, in the order typed (see dh_grid: bindings would run out of order) ----
+
+    def grid_highlight(self, row: int, column: int) -> None:
+        self._column = column
+        if row != self.table.active and 0 <= row < self.table.n:
+            self.table.set_active(row)
             self.step = 0
             self._changed()  # the active frame is drawn green: new scene, panel, labels
         else:
             self._update_status()
+
+    def grid_select(self, row: int, column: int) -> None:
+        self.edit_cell(row, COLUMNS[column])
+
+    async def grid_key(self, key: str, character: str | None) -> bool:
+        if character is not None and (character.isdigit() or character == "."):
+            # typing a number on the table starts editing the cell with it, as in a spreadsheet
+            self.edit_cell(self.table.active, self.column, initial=character)
+            return True
+        action = _KEYMAP.get(key)
+        if action is None:
+            return False
+        await self.run_action(action)
+        return True
+
+    async def grid_submit(self, text: str) -> None:
+        self.submit(text)
+
+    def grid_cancel(self) -> None:
+        self.cancel_edit()
+
+    def grid_edit_changed(self) -> None:
+        self._show_edit_text()
 
     def select(self, row: int, column: str | None = None) -> None:
         """Make frame row+1 active and (optionally) select a parameter."""
@@ -609,23 +628,6 @@ class DHAssistPane(Widget):
 
     # --- the edit bar -----------------------------------------------------------------------------
 
-    @on(DHGrid.CellSelected)
-    def _selected(self, event: DHGrid.CellSelected) -> None:
-        event.stop()
-        self.edit_cell(event.row, COLUMNS[event.column])
-
-    def on_key(self, event: Key) -> None:
-        # typing a number on the table starts editing the cell with it, as in a spreadsheet
-        grid = self.query_one("#dh-table", DHGrid)
-        if (
-            self._editing is None
-            and grid.has_focus
-            and event.character
-            and (event.character.isdigit() or event.character == ".")
-        ):
-            event.stop()
-            self.edit_cell(self.table.active, self.column, initial=event.character)
-
     def edit_cell(self, row: int, column: str, initial: str | None = None) -> None:
         t = self.table
         why = t.refusal(row, column)
@@ -655,42 +657,41 @@ class DHAssistPane(Widget):
         self._open_editbar(("export",), "export (.md, .tex, or .txt matrices):", f"{stem}.md")
 
     def _open_editbar(self, what: tuple, prompt: str, value: str, select: bool = False) -> None:
+        """Type a value on the edit line; the grid keeps the focus and takes every key."""
         self._editing = what
         self.query_one("#dh-prompt", Label).update(prompt)
-        box = self.query_one("#dh-input", Input)
-        box.value = value
-        self.query_one("#dh-editbar").remove_class("dh-hidden")
+        grid = self.query_one("#dh-table", DHGrid)
+        grid.start_edit(value, select=select)
+        self.query_one("#dh-editbar").display = True
+        self._show_edit_text()
         self.say("Enter applies, Tab cancels")
-        box.focus()
-        if select:
-            box.selection = Selection(0, len(value))
-        else:
-            box.cursor_position = len(value)
+        if not grid.has_focus:
+            self.screen.set_focus(grid)
+
+    def _show_edit_text(self) -> None:
+        ed = self.query_one("#dh-table", DHGrid).editor
+        if ed is not None:
+            self.query_one("#dh-edit-text", TextBlock).update(ed.render())
+
+    @property
+    def edit_text(self) -> str | None:
+        """What the edit line holds (None when nothing is being typed)."""
+        ed = self.query_one("#dh-table", DHGrid).editor
+        return None if ed is None or self._editing is None else ed.text
 
     def _close_editbar(self) -> None:
         self._editing = None
-        self.query_one("#dh-editbar").add_class("dh-hidden")
-        self.query_one("#dh-table", DHGrid).focus()
+        self.query_one("#dh-table", DHGrid).stop_edit()
+        self.query_one("#dh-editbar").display = False
 
     def cancel_edit(self) -> None:
-        """Close the edit bar without changing anything."""
+        """Close the edit line without changing anything."""
         if self._editing is not None:
             self._close_editbar()
             self.say("edit cancelled; nothing changed")
 
-    def on_descendant_blur(self, event) -> None:
-        # leaving the edit bar (Tab, a click, another tab) cancels it
-        if self._editing is not None and getattr(event.widget, "id", None) == "dh-input":
-            self.cancel_edit()
-
-    def on_input_submitted(self, event: Input.Submitted) -> None:
-        if event.input.id != "dh-input" or self._editing is None:
-            return
-        event.stop()
-        self.submit(event.value)
-
     def submit(self, text: str) -> bool:
-        """Apply what the edit bar holds. On a refusal the bar stays open with the text, so
+        """Apply what the edit line holds. On a refusal the line stays open with the text, so
         the student can fix it; the message line above it says why."""
         what = self._editing
         if what is None:
@@ -848,3 +849,7 @@ def _fit_matrix(M) -> list[str]:
     cells = [[f"{(0.0 if abs(v) < 5e-4 else v):.3f}" for v in row] for row in M]
     width = max(len(c) for row in cells for c in row)
     return [" ".join(c.rjust(width) for c in row) for row in cells]
+
+
+# key -> action of the pane's bindings, for the grid's in-order key handling
+_KEYMAP = {key.strip(): b.action for b in DHAssistPane.BINDINGS for key in b.key.split(",")}
