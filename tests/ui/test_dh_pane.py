@@ -12,7 +12,7 @@ from tm_tui.core.dhexport import markdown_table
 from tm_tui.core.dhtable import COLUMNS, MOVE, DHTable
 from tm_tui.core.presets import load_preset, preset_keys
 from tm_tui.ui.dh_grid import DHGrid
-from tm_tui.ui.dh_pane import DHAssistPane
+from tm_tui.ui.dh_pane import DHAssistPane, TextBlock
 from tm_tui.ui.dh_scene import STEP_STYLE
 from tm_tui.ui.views import Polyline
 
@@ -249,3 +249,21 @@ async def test_a_burst_of_keys_is_applied_in_the_order_typed():
         await pilot.pause()
         rows = pane.table.rows
         assert (rows[0].d, rows[0].alpha, rows[1].d) == (195, 90, 177.8)
+
+
+async def test_in_the_app_f3_opens_the_pane_and_ascii_mode_draws_only_ascii():
+    from tm_tui.ui.app import TmTuiApp
+
+    app = TmTuiApp(ascii=True, connect=False)
+    async with app.run_test(size=(80, 24)) as pilot:
+        await pilot.press("f3")
+        pane = app.query_one(DHAssistPane)
+        grid = pane.query_one(DHGrid)
+        assert app.focused is grid  # keys go straight to the table
+        await pilot.press("s")  # the step-through text has θ and ° in Unicode
+        await pilot.pause()
+        shown = [grid.render_line(y).text for y in range(grid.size.height)]
+        shown += [b.content.plain for b in pane.query(TextBlock)]
+        shown += [line for v in pane.views() if v.display for line in v.paint(30, 8).row_strings()]
+        assert all(line.isascii() for line in shown), [s for s in shown if not s.isascii()]
+        assert "Rz(th = 0 deg)" in pane.query_one("#dh-matrices", TextBlock).content.plain

@@ -120,6 +120,7 @@ class DHGrid(Widget, can_focus=True):
         self.render_count = 0  # rows rendered (tests and the benchmark read it)
         self._laid_out_rows = -1
         self.editor: LineEditor | None = None
+        self.ascii = False  # "^"/"v" instead of the arrows that say rows are hidden
         self.handler: GridHandler | None = None  # the pane: told of every key, in order
 
     # --- content ------------------------------------------------------------------------------
@@ -296,9 +297,9 @@ class DHGrid(Widget, can_focus=True):
         cursor = self.cursor_column if i == self.cursor_row else -1
         more = ""
         if y == 1 and self._top > 0:
-            more = "▲"
+            more = "^" if self.ascii else "▲"
         elif y == self.size.height - 1 and i < len(self._rows) - 1:
-            more = "▼"
+            more = "v" if self.ascii else "▼"
         key = (tuple(self._rows[i]), self._labels[i], cursor, more, width, self.has_focus)
         hit = self._cache.get(i)
         if hit is not None and hit[0] == key:

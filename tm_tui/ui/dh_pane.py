@@ -101,12 +101,23 @@ class TextBlock(Widget):
         return self._text
 
 
+_ASCII = {"θ": "th", "α": "al", "°": " deg", "·": "*", "│": "|", "±": "+-", "…": "..."}
+_ASCII_RE = re.compile("|".join(map(re.escape, _ASCII)))
+
+
+def _ascii(text: str) -> str:
+    return _ASCII_RE.sub(lambda m: _ASCII[m.group(0)], text).encode("ascii", "replace").decode()
+
+
 def _slug(text: str) -> str:
     return re.sub(r"[^a-z0-9]+", "-", text.lower()).strip("-") or "dh-table"
 
 
 class DHAssistPane(Widget):
     """The D-H Assist tab: an editable D-H table, live views and matrices."""
+
+    # every rule below names DHAssistPane itself; unscoped so the --ascii rule can see the screen
+    SCOPED_CSS = False
 
     DEFAULT_CSS = """
     DHAssistPane {
@@ -141,6 +152,9 @@ class DHAssistPane(Widget):
         width: 41;
         border-left: vkey $foreground 20%;
         padding: 0 0 0 1;
+    }
+    Screen.-ascii DHAssistPane #dh-side {
+        border-left: ascii $foreground 20%;
     }
     DHAssistPane #dh-message {
         height: 1;
@@ -363,9 +377,13 @@ class DHAssistPane(Widget):
         self.query_one("#dh-editbar").display = False
         self.query_one("#dh-table", DHGrid).handler = self
         if self.ascii is None:  # follow the app's --ascii when it has one
-            ascii = bool(getattr(self.app, "ascii", False))
+            self.ascii = bool(getattr(self.app, "ascii", False))
             for view in self.query(ProjectedView):
-                view.ascii = ascii
+                view.ascii = self.ascii
+        grid = self.query_one("#dh-table", DHGrid)
+        grid.ascii = self.ascii
+        if self.ascii:
+            grid.headers = [_ascii(h) for h in grid.headers]
         self._changed(new_table=True)
         self.say("D-H Assist: arrows pick a frame and a parameter, +/- nudge it, Enter types it")
 
@@ -422,7 +440,7 @@ class DHAssistPane(Widget):
     def _cell(self, i: int, key: str) -> Text:
         t = self.table
         text = t.cell_text(i, key)
-        if t.unit(i, key) == "deg" and text != "none":
+        if t.unit(i, key) == "deg" and text != "none" and not self.ascii:
             text += "°"
         style = self._row_style(i)
         if t.mode == MOVE and key != "q":
@@ -444,7 +462,7 @@ class DHAssistPane(Widget):
         else:
             text = matrices_panel(t, width)
         self._panel_text = text
-        self.query_one("#dh-matrices", TextBlock).update(Text(text))
+        self.query_one("#dh-matrices", TextBlock).update(Text(self._plain(text)))
 
     def _update_status(self) -> None:
         t = self.table
@@ -463,7 +481,8 @@ class DHAssistPane(Widget):
         if self.step:
             parts.append(f"step {self.step}/4")
         sep = "  │  " if wide else " │ "
-        self.query_one("#dh-status", TextBlock).update(Text(sep.join(parts), no_wrap=True))
+        text = Text(self._plain(sep.join(parts)), no_wrap=True)
+        self.query_one("#dh-status", TextBlock).update(text)
 
     # --- layout -------------------------------------------------------------------------------
 
@@ -496,7 +515,12 @@ class DHAssistPane(Widget):
 
     # --- messages -----------------------------------------------------------------------------
 
+    def _plain(self, text: str) -> str:
+        """ASCII for terminals without Unicode (--ascii); the text itself otherwise."""
+        return _ascii(text) if self.ascii else text
+
     def say(self, text: str, error: bool = False) -> None:
+        text = self._plain(text)
         msg = self.query_one("#dh-message", TextBlock)
         msg.update(Text(text, no_wrap=True, overflow="ellipsis"))
         msg.set_class(error, "error")
@@ -659,7 +683,7 @@ class DHAssistPane(Widget):
     def _open_editbar(self, what: tuple, prompt: str, value: str, select: bool = False) -> None:
         """Type a value on the edit line; the grid keeps the focus and takes every key."""
         self._editing = what
-        self.query_one("#dh-prompt", Label).update(prompt)
+        self.query_one("#dh-prompt", Label).update(self._plain(prompt))
         grid = self.query_one("#dh-table", DHGrid)
         grid.start_edit(value, select=select)
         self.query_one("#dh-editbar").display = True
