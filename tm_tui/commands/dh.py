@@ -11,7 +11,7 @@ from pathlib import Path
 from tm_tui.cli import EXIT_OK
 from tm_tui.commands.common import UsageError, console, fail_usage, floats, print_json
 
-ORDER = 30
+ORDER = 25
 
 
 def add_parser(sub) -> argparse.ArgumentParser:
