@@ -84,7 +84,7 @@ async def test_shown_matrices_are_the_chains_and_follow_every_step():
     async with app.run_test(size=(120, 40)) as pilot:
         pane = app.query_one(DHAssistPane)
         pane.select(2, "theta")
-        await pilot.press("m", "left_square_bracket", "left_square_bracket")  # Move: elbow -30
+        await pilot.press("m", "less_than_sign", "less_than_sign")  # Move: elbow -30
         t = pane.table
         assert t.mode == MOVE and t.q[2] == -30
         A, T = shown_matrices(pane.panel_text)
@@ -209,6 +209,10 @@ async def test_views_redraw_after_an_edit_and_copy_puts_text_on_the_clipboard():
         assert all(v.render_count > b for v, b in zip(views, before, strict=True))
         await pilot.press("p", "y")
         assert "d (mm)  theta (deg)  a (mm)  alpha (deg)" in app.clipboard
+        iso = pane.query_one("#dh-view-iso")
+        azimuth = iso.projection.azimuth
+        await pilot.press("right_square_bracket")  # turn the 3D view, as in the Command pane
+        assert iso.projection.azimuth == azimuth + 15 and f"az {azimuth + 15:.0f}" in iso.title
 
 
 @pytest.mark.parametrize("size", [(80, 24), (120, 40)])

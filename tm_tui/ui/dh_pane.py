@@ -176,6 +176,47 @@ class DHAssistPane(Widget):
     """
 
     BINDINGS = [
+        # the grid handles these itself, in order (see dh_grid); listed for F1 help and the palette
+        Binding(
+            "up",
+            "grid_move(-1, 0)",
+            "frame up",
+            show=False,
+            id="dh.up",
+            tooltip="the frame above becomes the active frame",
+        ),
+        Binding(
+            "down",
+            "grid_move(1, 0)",
+            "frame down",
+            show=False,
+            id="dh.down",
+            tooltip="the frame below becomes the active frame",
+        ),
+        Binding(
+            "left",
+            "grid_move(0, -1)",
+            "parameter left",
+            show=False,
+            id="dh.left",
+            tooltip="select the parameter to the left (d, θ, a, α, offset, q, limits)",
+        ),
+        Binding(
+            "right",
+            "grid_move(0, 1)",
+            "parameter right",
+            show=False,
+            id="dh.right",
+            tooltip="select the parameter to the right",
+        ),
+        Binding(
+            "enter",
+            "edit",
+            "type",
+            show=False,
+            id="dh.edit",
+            tooltip="type a value for the selected cell (a digit starts typing too; Tab cancels)",
+        ),
         Binding(
             "plus,equals_sign",
             "nudge(1, False)",
@@ -193,15 +234,15 @@ class DHAssistPane(Widget):
             tooltip="nudge the selected parameter down a fine step",
         ),
         Binding(
-            "right_square_bracket",
+            "greater_than_sign",
             "nudge(1, True)",
             "coarse",
-            key_display="[ ]",
+            key_display="< >",
             id="dh.coarse-up",
             tooltip="nudge the selected parameter up a coarse step (10 mm or 15°)",
         ),
         Binding(
-            "left_square_bracket",
+            "less_than_sign",
             "nudge(-1, True)",
             "coarse down",
             show=False,
@@ -289,6 +330,38 @@ class DHAssistPane(Widget):
         ),
         Binding(
             "z", "fit", "fit", show=False, id="dh.fit", tooltip="zoom the views to fit the arm"
+        ),
+        Binding(
+            "left_square_bracket",
+            "turn(-15, 0)",
+            "3D left",
+            show=False,
+            id="dh.az-minus",
+            tooltip="turn the 3D view left (azimuth -15 deg)",
+        ),
+        Binding(
+            "right_square_bracket",
+            "turn(15, 0)",
+            "3D right",
+            show=False,
+            id="dh.az-plus",
+            tooltip="turn the 3D view right (azimuth +15 deg)",
+        ),
+        Binding(
+            "left_curly_bracket",
+            "turn(0, -10)",
+            "3D down",
+            show=False,
+            id="dh.el-minus",
+            tooltip="tilt the 3D view down (elevation -10 deg)",
+        ),
+        Binding(
+            "right_curly_bracket",
+            "turn(0, 10)",
+            "3D up",
+            show=False,
+            id="dh.el-plus",
+            tooltip="tilt the 3D view up (elevation +10 deg)",
         ),
         Binding(
             "h",
@@ -509,6 +582,12 @@ class DHAssistPane(Widget):
         self._apply_layout()
         self.say("all four views" if self.layout_choice == "all" else TITLES[self.layout_choice])
 
+    def action_turn(self, d_azimuth: float, d_elevation: float) -> None:
+        view = self.query_one("#dh-view-iso", ProjectedView)
+        view.projection = view.projection.turned(d_azimuth, d_elevation)
+        view.title = f"3D {view.projection.title.removeprefix('3D ')}"
+        self._changed()
+
     def action_fit(self) -> None:
         self._changed(new_table=True)
         self.say("views fitted to the arm")
@@ -581,6 +660,12 @@ class DHAssistPane(Widget):
         self._changed()
 
     # --- editing ------------------------------------------------------------------------------
+
+    def action_grid_move(self, rows: int, columns: int) -> None:
+        self.query_one("#dh-table", DHGrid).action_move(rows, columns)
+
+    def action_edit(self) -> None:
+        self.edit_cell(self.table.active, self.column)
 
     def action_nudge(self, direction: int, coarse: bool) -> None:
         t = self.table
