@@ -151,6 +151,10 @@ async def test_every_preset_loads_and_the_open_dialog_picks_one():
         await pilot.press("o")
         await pilot.press("down", "down", "enter")  # the third entry: Planar 3R
         assert pane.table.name == "Planar 3R" and pane.table.n == 3
+        await pilot.press("o", "end", "enter")  # the last entry: an empty table of 3 frames
+        assert pane.table.n == 3 and pane.table.tip == (0, 0, 0)
+        await pilot.press("u")  # the arm that was there comes back
+        assert pane.table.name == "Planar 3R"
 
 
 async def test_save_reload_and_export(tmp_path):

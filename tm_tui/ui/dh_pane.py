@@ -2,12 +2,13 @@
 
 The pane is thin: the table, its validation, modes and undo live in ``core.dhtable.DHTable``;
 the drawing in ``ui.dh_scene``; the views are the shared ``ProjectedView``. One edit, arrow by
-arrow: key -> action -> ``DHTable`` edit (validated, or refused with a message) -> ``_changed``
--> new scene for the views, matrices panel, table cells, status line.
+arrow: key -> ``DHGrid.on_key`` (in the order typed) -> pane action -> ``DHTable`` edit
+(validated, or refused with a message) -> ``_changed`` -> new scene for the views, matrices
+panel, table cells, status line.
 
 Layout: a status line; the views (four at a large size, one at 80x24: ``v`` cycles) beside the
 matrices panel (A_i and T_0i of the active frame, or the m x 4 parameters, or the step-through);
-the table, one row per frame; a message line that becomes the edit bar when typing a value.
+the table, one row per frame; a message line, and below it the edit line while a value is typed.
 """
 
 from __future__ import annotations
@@ -418,7 +419,6 @@ class DHAssistPane(Widget):
         self._box = None
         self._column = COLUMNS.index("a")  # the selected parameter
         self._editing: tuple | None = None  # what the edit bar is typing
-        self._cells: list[list[Text]] = []  # what the table shows, to update only changes
         self._panel_text = ""
 
     # --- building the widgets ---------------------------------------------------------------------
@@ -881,7 +881,10 @@ class DHAssistPane(Widget):
         if choice.kind == "preset":
             self.load_chain(load_preset(choice.value))
         elif choice.kind == "empty":
-            self.load_table(DHTable.empty(choice.frames, self.table.convention))
+            # undoable like a preset: u brings back the table that was there
+            self.load_chain(DHTable.empty(choice.frames, self.table.convention).chain)
+            self.path = None
+            self.say(f"empty table, {choice.frames} frames: Enter types a value, +/- nudges it")
         else:
             self.open_file(choice.value)
 
@@ -903,14 +906,6 @@ class DHAssistPane(Widget):
         self._try(self.table.replace_with, chain)
         self.step = 0
         self._changed(new_table=True)
-
-    def load_table(self, table: DHTable) -> None:
-        """Start afresh with another table (a new, empty one: undo does not reach back)."""
-        self.table = table
-        self.step = 0
-        self.path = None
-        self._changed(new_table=True)
-        self.say(f"empty table, {table.n} frames: Enter types a value, +/- nudges it")
 
 
 def matrices_panel(t: DHTable, width: int) -> str:
