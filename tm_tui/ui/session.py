@@ -26,6 +26,7 @@ from typing import TYPE_CHECKING, Protocol
 
 from tm_tui.core.arm import ArmProfile, default_profile
 from tm_tui.core.errors import UnreachableError
+from tm_tui.core.program import Waypoint  # the program model's row: q_deg, grip_mm, speed, note
 from tm_tui.core.teachmover import Pose, TeachMover
 
 if TYPE_CHECKING:
@@ -126,16 +127,6 @@ class Connection:
 
 
 @dataclass(frozen=True)
-class Waypoint:
-    """A recorded pose: joints (deg), grip (mm), speed of the move to it (None: default)."""
-
-    q_deg: tuple[float, float, float, float, float]
-    grip_mm: float = 0.0
-    speed: int | None = None
-    note: str = ""
-
-
-@dataclass(frozen=True)
 class Message:
     text: str
     level: str = "info"  # info, warning, error
@@ -160,24 +151,9 @@ class ArmPort(Protocol):
 
 
 def _default_check() -> SafetyCheck:
-    """core.safety.check_pose when it is available (it returns the same kind/message pair)."""
-    try:
-        from tm_tui.core.safety import check_pose  # type: ignore[attr-defined]
-    except ImportError:  # pragma: no cover - until the safety module lands
-        return _table_check
-    return check_pose  # type: ignore[return-value]
+    from tm_tui.core.safety import check_pose
 
-
-def _table_check(profile: ArmProfile, q_deg: Sequence[float], grip_mm: float) -> SafetyVerdict:
-    """Minimal stand-in for core.safety: no joint may go below the table's margin."""
-    arm = TeachMover(profile)
-    pts = arm.joint_points([math.radians(v) for v in q_deg])
-    floor = profile.collision.table_z_mm + profile.collision.table_margin_mm
-    names = ("elbow", "wrist", "gripper tip")
-    for name, p in zip(names, pts[2:], strict=True):
-        if p[2] < floor:
-            return SafetyVerdict("collision", f"the {name} would hit the table (z = {p[2]:.0f} mm)")
-    return SafetyVerdict("ok")
+    return check_pose  # its SafetyResult has the same kind / message
 
 
 Observer = Callable[[frozenset[str]], None]
@@ -528,7 +504,7 @@ class Session:
 
     def record_waypoint(self, note: str = "") -> Waypoint:
         """Append the model's current pose as a waypoint (the report's Set Waypoint)."""
-        wp = Waypoint(tuple(round(v, 4) for v in self.q_deg), round(self._grip, 4), None, note)
+        wp = Waypoint(tuple(self.q_deg), self._grip, None, note)
         self._waypoints.append(wp)
         with self.batch():
             self._changed(WAYPOINTS)

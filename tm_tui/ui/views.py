@@ -23,7 +23,6 @@ from functools import cache
 from typing import Literal
 
 import numpy as np
-from rich.segment import Segment
 from textual.events import MouseDown, MouseMove, MouseUp, Resize
 from textual.message import Message
 from textual.strip import Strip
@@ -170,6 +169,48 @@ def nice_step(minimum: float) -> float:
     return 10 * k
 
 
+def scene_points(scene: Scene, kind: str | None = None) -> np.ndarray:
+    """Every 3D point of a scene (mm) that a view of ``kind`` would draw, as (N, 3)."""
+    items = [it for it in scene.items if kind is None or it.only is None or kind in it.only]
+    chunks = [_item_points(it) for it in items]
+    return np.vstack(chunks) if chunks else np.zeros((0, 3))
+
+
+def _item_points(it: Primitive) -> np.ndarray:
+    """The 3D points of one primitive: a polyline's, a triad's origin and axis tips, or the
+    point a marker or label sits on."""
+    if isinstance(it, Polyline):
+        return _pts(it.points)
+    if isinstance(it, Triad):
+        T = np.asarray(it.T, dtype=float)
+        return np.vstack((T[:3, 3], T[:3, 3] + it.length * T[:3, :3].T))
+    return _pts(it.point)
+
+
+def fit_bounds(
+    scene: Scene, projection: Projection, margin: float = 0.08, minimum: float = 10.0
+) -> tuple[float, float, float, float]:
+    """View-plane bounds (mm) that hold the whole scene with a margin.
+
+    For ``iso`` the bounds hold the scene's bounding sphere, so turning the view keeps the
+    scale. Call it when the scene's extent changes (a new chain), not on every frame, or the
+    scale would jump as things move.
+    """
+    P = scene_points(scene, projection.kind)
+    if len(P) == 0:
+        return (-minimum, minimum, -minimum, minimum)
+    if projection.kind == "iso":
+        lo, hi = P.min(axis=0), P.max(axis=0)
+        c = (lo + hi) / 2
+        r = max(float(np.linalg.norm(hi - lo)) / 2, minimum / 2) * (1 + margin)
+        cu, cv = projection.project(c[None, :])[0]
+        return (cu - r, cu + r, cv - r, cv + r)
+    uv = projection.project(P)
+    (umin, vmin), (umax, vmax) = uv.min(axis=0), uv.max(axis=0)
+    pad = max(umax - umin, vmax - vmin, minimum) * margin
+    return (umin - pad, umax + pad, vmin - pad, vmax + pad)
+
+
 @dataclass
 class ViewTransform:
     """View-plane mm <-> canvas dots for one size; dots are treated as square."""
@@ -282,7 +323,11 @@ class ProjectedView(Widget):
     def scene(self) -> Scene:
         return self._scene
 
-    def set_scene(self, scene: Scene) -> None:
+    def set_scene(self, scene: Scene, *, fit: bool = False) -> None:
+        """Show ``scene`` (a new object: views compare identity). ``fit=True`` also sets the
+        bounds to hold it (do that when its extent changes, not every frame)."""
+        if fit:
+            self.bounds = fit_bounds(scene, self._projection)
         if scene is not self._scene:
             self._scene = scene
             self._invalidate()
@@ -299,6 +344,11 @@ class ProjectedView(Widget):
     def _invalidate(self) -> None:
         self._strips = None
         self.refresh()
+
+    def notify_style_update(self) -> None:
+        # a new theme or class changes the background the strips were drawn on
+        super().notify_style_update()
+        self._strips = None
 
     def on_resize(self, event: Resize) -> None:
         self._transform = None
@@ -407,7 +457,9 @@ class _DrawBatch:
         self.seg(priority, style, a[ok], b[ok])
 
     def draw(self, canvas: BrailleCanvas) -> None:
-        keys = sorted(set(self.segs) | set(self.dots), key=lambda k: k[0])
+        # by priority, then in the scene's order (a set here would make equal priorities
+        # race: hash order changes from run to run)
+        keys = sorted(dict.fromkeys([*self.segs, *self.dots]), key=lambda k: k[0])
         for key in keys:
             priority, style = key
             if key in self.segs:
@@ -440,15 +492,7 @@ def render_scene(
         _draw_ticks(canvas, tf)
     items = [it for it in scene.items if it.only is None or kind in it.only]
     # every 3D point of the scene projected in one numpy pass, then sliced per primitive
-    chunks: list[np.ndarray] = []
-    for it in items:
-        if isinstance(it, Polyline):
-            chunks.append(_pts(it.points))
-        elif isinstance(it, Triad):
-            T = np.asarray(it.T, dtype=float)
-            chunks.append(np.vstack((T[:3, 3], T[:3, 3] + it.length * T[:3, :3].T)))
-        else:
-            chunks.append(_pts(it.point))
+    chunks = [_item_points(it) for it in items]
     if not chunks:
         return
     sizes = [len(c) for c in chunks]
@@ -531,7 +575,3 @@ def _draw_ticks(canvas: BrailleCanvas, tf: ViewTransform) -> None:
             row = int(tf.to_dots(np.array([[0.0, v]]))[0, 1] // 4)
             if 1 <= row < bottom:  # keep the title row and the u labels clear
                 canvas.text(0, row, f"{v:g} ", TICK_STYLE)  # a gap before the picture
-
-
-def segments_text(rows: list[list[Segment]]) -> str:
-    return "\n".join("".join(s.text for s in row) for row in rows)
