@@ -459,6 +459,13 @@ class DHAssistPane(Widget):
             grid.headers = [_ascii(h) for h in grid.headers]
         self._changed(new_table=True)
         self.say("D-H Assist: arrows pick a frame and a parameter, +/- nudge it, Enter types it")
+        self.call_after_refresh(self._claim_focus)
+
+    def _claim_focus(self) -> None:
+        # the app mounts hidden panes after its first frame: when the tab was chosen before
+        # that (F3 at start-up), nothing has the focus yet, so the table takes it
+        if self.app.focused is None and self.region.width > 0:
+            self.screen.set_focus(self.query_one("#dh-table", DHGrid))
 
     # --- reading for tests and the status line ------------------------------------------------
 
