@@ -275,3 +275,19 @@ async def test_in_the_app_f3_opens_the_pane_and_ascii_mode_draws_only_ascii():
         shown += [line for v in pane.views() if v.display for line in v.paint(30, 8).row_strings()]
         assert all(line.isascii() for line in shown), [s for s in shown if not s.isascii()]
         assert "Rz(th = 0 deg)" in pane.query_one("#dh-matrices", TextBlock).content.plain
+
+
+async def test_in_the_app_escape_stops_and_cancels_a_half_typed_cell():
+    """Esc is the app's emergency stop; in the D-H table it also drops what was being typed."""
+    from tm_tui.ui.app import TmTuiApp
+
+    app = TmTuiApp(connect=False)
+    async with app.run_test(size=(120, 40)) as pilot:
+        await pilot.press("f3")
+        pane = app.query_one(DHAssistPane)
+        before = [r.d for r in pane.table.rows]
+        await pilot.press("enter", "ctrl+u", "9", "9")
+        assert pane.edit_text is not None
+        await pilot.press("escape")
+        assert pane.edit_text is None
+        assert [r.d for r in pane.table.rows] == before

@@ -289,10 +289,15 @@ class TmTuiApp(App[int]):
     # --- everywhere ----------------------------------------------------------------------------
 
     def action_emergency_stop(self) -> None:
-        """Esc: stop every move now, wherever the user is (closing any dialog too)."""
+        """Esc: stop every move now, wherever the user is (closing any dialog too, and
+        cancelling a half-typed edit in the current pane)."""
         self.session.emergency_stop()
         if len(self.screen_stack) > 1:
             self.pop_screen()
+            return
+        cancel = getattr(self.tab_widget(self.active_tab), "cancel_edit", None)
+        if cancel is not None:
+            cancel()
 
     def action_help(self) -> None:
         if isinstance(self.screen, HelpScreen):
