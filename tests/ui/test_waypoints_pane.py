@@ -315,3 +315,43 @@ async def test_quit_with_unsaved_changes_asks_and_keeping_them_leaves_the_journa
         await pilot.press("k")  # keep them for next time
     found = find_all_recoverable(state_folder=journal_folder)
     assert len(found) == 1 and found[0].edits == 2 and found[0].program_path is None
+
+
+async def test_name_and_default_speed_are_edits_and_help_lists_the_pane_keys():
+    from tm_tui.ui.file_dialogs import AskScreen
+    from tm_tui.ui.help import HelpScreen
+
+    app = app_offline()
+    async with app.run_test(size=(80, 24)) as pilot:
+        pane = await open_pane(pilot, app)
+        s = app.session
+        await pilot.press("D")
+        ask = app.screen
+        assert isinstance(ask, AskScreen)
+        assert "outside the arm's range" in ask.check("300") and "whole number" in ask.check("x")
+        assert ask.check("140") is None and s.program.default_speed == 140
+        await pilot.press("escape")
+        assert cell(pane, 1, "speed") == "140"  # waypoint 2 has no speed of its own
+        pane.action_rename()
+        await pilot.pause()
+        assert app.screen.check("Carry | from A to B") is None
+        assert (s.program.name, s.program.description) == ("Carry", "from A to B")
+        await pilot.press("escape")
+        await pilot.press("u")
+        assert s.program.name == "Pick and place"
+        await pilot.press("f1")
+        assert isinstance(app.screen, HelpScreen)
+        rows = dict(app.screen.rows())["Waypoints pane"]
+        text = " ".join(f"{k} {what}" for k, what in rows)
+        for words in ("animate the whole program", "Save to TeachMover", "implement the entire"):
+            assert words in text
+
+
+def test_the_ascii_chart_is_plain_characters():
+    from tm_tui.core.arm import default_profile
+    from tm_tui.ui.waypoint_chart import chart_text
+
+    program = load_program(EXAMPLE, default_profile())
+    text = chart_text(program, 3, 70, 10, ascii=True).plain
+    assert text.isascii() and "*" in text and "trunk" in text
+    assert not chart_text(program, 3, 70, 10).plain.isascii()  # braille by default

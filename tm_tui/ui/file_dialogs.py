@@ -168,6 +168,48 @@ class PathScreen(ModalScreen["Path | None"]):
         self.dismiss(path)
 
 
+class AskScreen(ModalScreen["str | None"]):
+    """One line of text (a name, a number); Enter asks ``check(text)``: None accepts it (the
+    dialog closes with the text), a text is why not (shown; it stays open)."""
+
+    DEFAULT_CSS = DIALOG_CSS.format(name="AskScreen")
+
+    def __init__(
+        self,
+        title: str,
+        *,
+        value: str = "",
+        hint: str = "",
+        check: Callable[[str], str | None] | None = None,
+    ) -> None:
+        super().__init__()
+        self.title_text = title
+        self.value = value
+        self.hint = hint
+        self.check = check
+
+    def compose(self) -> ComposeResult:
+        with Vertical():
+            yield Static(self.title_text, classes="dialog-title")
+            yield Input(self.value, id="ask-input")
+            yield Static("", id="ask-error", classes="dialog-error")
+            yield Static(
+                (self.hint + "  " if self.hint else "") + "Enter, Esc cancels",
+                classes="dialog-hint",
+            )
+
+    def on_mount(self) -> None:
+        self.query_one(Input).focus()
+
+    def on_input_submitted(self, event: Input.Submitted) -> None:
+        event.stop()
+        why = self.check(event.value) if self.check is not None else None
+        if why:
+            self.query_one("#ask-error", Static).update(why)
+            return
+        self.dismiss(event.value)
+
+
 @dataclass(frozen=True)
 class Choice:
     key: str  # e.g. "enter", "d"

@@ -19,18 +19,25 @@ SERIES = (
 )
 
 
-def chart_text(program: Program, selected: int, width: int, height: int) -> Text:
-    """The chart as rich Text: a legend line, then a ``width`` x ``height - 1`` plot."""
+# --ascii: the plot's frame and marks in plain characters
+ASCII_FRAME = str.maketrans("─│┌┐└┘┬┴├┤┼━┃", "-|+++++++++-|")
+
+
+def chart_text(
+    program: Program, selected: int, width: int, height: int, *, ascii: bool = False
+) -> Text:
+    """The chart as rich Text: a legend line, then a ``width`` x ``height - 1`` plot (with
+    ``ascii``, in plain characters: ``*`` marks, ``-|+`` frame)."""
     import plotext as plt  # ~0.15 s to import: only when a chart is first drawn
 
     legend = Text(no_wrap=True, overflow="ellipsis")
     for _, label, colour in SERIES:
-        legend.append("━" + label, f"color({colour})")
+        legend.append(("-" if ascii else "━") + label, f"color({colour})")
         legend.append(" ")
     if width >= 70:
         legend.append(" (deg) by waypoint", "dim")
     if selected >= 0:
-        legend.append(f" ┃{selected + 1}", "bold")
+        legend.append(f" {'|' if ascii else '┃'}{selected + 1}", "bold")
     n = len(program.waypoints)
     out = Text(no_wrap=True, overflow="crop")
     out.append_text(legend)
@@ -53,16 +60,19 @@ def chart_text(program: Program, selected: int, width: int, height: int) -> Text
     fig.plot_size(max(width, 20), max(height - 1, 4))
     fig.theme("simple")  # no background colours: it sits on the app's theme
     for name, _, colour in SERIES:
-        marker = plt.marker("braille", pixel=plt.pixel(foreground=colour))
+        marker = plt.marker("*" if ascii else "braille", pixel=plt.pixel(foreground=colour))
         fig.draw(fig.signal(xs, columns[name], marker=marker).lines())
     if 0 <= selected < n:
         lo = min(min(v) for v in columns.values())
         hi = max(max(v) for v in columns.values())
-        mark = plt.marker("braille", pixel=plt.pixel(foreground=15))
+        mark = plt.marker("|" if ascii else "braille", pixel=plt.pixel(foreground=15))
         fig.draw(fig.signal([selected + 1, selected + 1], [lo, hi], marker=mark).lines())
     if n <= max(width - 8, 8) // 3:
         fig.ruler("x").ticks(xs)
-    out.append_text(Text.from_ansi(fig.build().string(), no_wrap=True))
+    plot = fig.build().string()
+    if ascii:
+        plot = plot.translate(ASCII_FRAME)
+    out.append_text(Text.from_ansi(plot, no_wrap=True))
     return out
 
 
@@ -75,8 +85,9 @@ class JointChart(Widget):
     }
     """
 
-    def __init__(self, *, id: str | None = None) -> None:
+    def __init__(self, *, ascii: bool = False, id: str | None = None) -> None:
         super().__init__(id=id)
+        self.ascii = ascii
         self.program: Program | None = None
         self.selected = -1
         self._key: tuple | None = None
@@ -96,6 +107,6 @@ class JointChart(Widget):
         key = (self.program, self.selected, w, h)
         if key != self._key:
             self._key = key
-            self._text = chart_text(self.program, self.selected, w, h)
+            self._text = chart_text(self.program, self.selected, w, h, ascii=self.ascii)
             self.builds += 1
         return self._text

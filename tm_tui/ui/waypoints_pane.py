@@ -184,6 +184,22 @@ class WaypointsPane(Widget):
         _b("ctrl+o", "open", "open", "open a program file", "open", show=False),
         _b("ctrl+n", "new", "new", "a new program (only home)", "new", show=False),
         _b(
+            "N",
+            "rename",
+            "name",
+            "the program's name (and its one-line description)",
+            "rename",
+            show=False,
+        ),
+        _b(
+            "D",
+            "default_speed",
+            "default speed",
+            "the program's default speed: for every waypoint without its own",
+            "default-speed",
+            show=False,
+        ),
+        _b(
             "t",
             "toggle_columns",
             "joints/tip",
@@ -238,11 +254,11 @@ class WaypointsPane(Widget):
         yield self.grid
         yield Static(id="wp-detail")
         with Horizontal(id="wp-progress"):
-            yield ProgressLine(id="wp-bar")
+            yield ProgressLine(ascii=ascii, id="wp-bar")
         with Horizontal(id="wp-lower"):
             from tm_tui.ui.waypoint_chart import JointChart
 
-            yield JointChart(id="wp-chart")
+            yield JointChart(ascii=ascii, id="wp-chart")
             yield ProjectedView(
                 Projection("iso"),
                 bounds=arm_scene.view_bounds("iso"),
@@ -928,6 +944,62 @@ class WaypointsPane(Widget):
             return
         ask_unsaved(self.app, doing, lambda: self.save(then=then), then)
 
+    def action_rename(self) -> None:
+        from tm_tui.ui.file_dialogs import AskScreen
+
+        program = self.session.program
+        value = program.name + (f" | {program.description}" if program.description else "")
+
+        def check(text: str) -> str | None:
+            name, _, description = (part.strip() for part in text.partition("|"))
+            if not name:
+                return "a program needs a name"
+            editor = self.session.editor
+            try:  # one edit, one undo
+                editor.apply(
+                    replace(editor.program, name=name, description=description),
+                    "rename the program",
+                )
+            except TmTuiError as exc:
+                return str(exc)
+            return None
+
+        if not self._busy("rename the program"):
+            self.app.push_screen(
+                AskScreen(
+                    "The program's name", value=value, check=check, hint="name | description"
+                ),
+                lambda text: self.say("renamed the program") if text is not None else None,
+            )
+
+    def action_default_speed(self) -> None:
+        from tm_tui.ui.file_dialogs import AskScreen
+
+        s = self.session
+        sm = s.profile.speed
+
+        def check(text: str) -> str | None:
+            try:
+                speed = int(text.strip())
+            except ValueError:
+                return f"a whole number {sm.min}..{sm.max} (larger is faster), not {text!r}"
+            try:
+                s.editor.set_default_speed(speed)
+            except TmTuiError as exc:
+                return str(exc)
+            return None
+
+        if not self._busy("change the speed"):
+            self.app.push_screen(
+                AskScreen(
+                    "The program's default speed",
+                    value=str(s.program.default_speed),
+                    check=check,
+                    hint=f"{sm.min}..{sm.max}, larger is faster (240 fast, 140 slow)",
+                ),
+                lambda text: self.say(f"default speed {text}") if text is not None else None,
+            )
+
     # --- recovery -----------------------------------------------------------------------------
 
     def offer_recovery(self) -> None:
@@ -1215,10 +1287,11 @@ class ProgressLine(Widget):
 
     BAR = 32  # cells of the bar itself
 
-    def __init__(self, *, id: str | None = None) -> None:
+    def __init__(self, *, ascii: bool = False, id: str | None = None) -> None:
         super().__init__(id=id)
         self.fraction: float | None = 0.0
         self.text = ""
+        self.marks = ("#", "-", "~") if ascii else ("━", "━", "╍")  # done, to do, unknown
 
     def show(self, fraction: float | None, text: str) -> None:
         if (fraction, text) != (self.fraction, self.text):
@@ -1227,14 +1300,15 @@ class ProgressLine(Widget):
 
     def render(self) -> Text:
         width = min(self.BAR, max(self.size.width // 3, 8))
+        done_mark, todo_mark, unknown_mark = self.marks
         out = Text(no_wrap=True, overflow="ellipsis")
         if self.fraction is None:  # length unknown: a dashed bar, no number
-            out.append("╍" * width, "cyan")
+            out.append(unknown_mark * width, "cyan")
             out.append("      ")
         else:
             done = round(width * min(max(self.fraction, 0.0), 1.0))
-            out.append("━" * done, "bold cyan")
-            out.append("━" * (width - done), "bright_black")
+            out.append(done_mark * done, "bold cyan")
+            out.append(todo_mark * (width - done), "bright_black")
             out.append(f"{100 * self.fraction:4.0f}%  ")
         out.append(self.text)
         return out
