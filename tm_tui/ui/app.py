@@ -239,7 +239,7 @@ class TmTuiApp(App[int]):
 
     async def action_quit(self) -> None:
         if self.session.unsaved_changes():  # the open program: save, discard or keep for later
-            from tm_tui.ui.waypoints_pane import ask_unsaved
+            from tm_tui.ui.waypoint_files import ask_unsaved
 
             pane = self.tab_widget("waypoints")
             save = (lambda: pane.save(then=self._quit)) if pane is not None else self._quit

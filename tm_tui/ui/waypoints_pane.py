@@ -9,18 +9,17 @@ One edit, arrow by arrow (each is one call):
 The program lives in the session (``session.editor``, a core ``ProgramEditor``): the Command
 pane's ``r`` appends to the same program, with undo. The animation moves the model arm
 (``session.preview_pose``) along ``core.plan.Timeline`` on a timer that runs only while it
-plays, so the Command pane's views and this pane's 3D view follow. Runs on the arm go through
-the app's controller (one job at a time on its lane); their progress comes back on the UI
-thread, and the app's Esc sets the controller's cancel event, which ends a run before its next
-move.
+plays, so the Command pane's views and this pane's 3D view follow. Runs on the arm are in
+``ui.waypoint_runs`` (through the app's controller; Esc ends a run before its next move), files
+and the recovery offer in ``ui.waypoint_files``, both mixed into the pane; the grid and its cell
+editor in ``ui.waypoint_grid``, the chart in ``ui.waypoint_chart``, the animation's clock in
+``ui.playback``.
 """
 
 from __future__ import annotations
 
 import math
 import time
-from dataclasses import replace
-from pathlib import Path
 
 from rich.text import Text
 from textual.app import ComposeResult
@@ -33,6 +32,7 @@ from textual.widgets import DataTable, Static
 from tm_tui.core.errors import TmTuiError
 from tm_tui.core.program import Waypoint, pose_of
 from tm_tui.ui.session import ACTUAL, MESSAGE, POSE, STOP, WAYPOINTS, Session
+from tm_tui.ui.waypoint_files import ProgramFiles
 from tm_tui.ui.waypoint_grid import (
     BY_KEY,
     STATUS_STYLES,
@@ -43,6 +43,7 @@ from tm_tui.ui.waypoint_grid import (
     row_statuses,
     wide_width,
 )
+from tm_tui.ui.waypoint_runs import JOB_WORDS, ArmRuns
 
 FRAME_S = 0.05  # animation timer period: 20 frames a second is smooth enough in a terminal
 PATH_STYLE = "yellow"
@@ -52,7 +53,7 @@ def _b(key: str, action: str, description: str, tooltip: str, name: str, **kw) -
     return Binding(key, action, description, tooltip=tooltip, id=f"waypoints.{name}", **kw)
 
 
-class WaypointsPane(Widget):
+class WaypointsPane(ProgramFiles, ArmRuns, Widget):
     """The grid of the open program, its chart and view, and what to do with it."""
 
     BINDINGS = [
@@ -566,7 +567,7 @@ class WaypointsPane(Widget):
     def _busy(self, what: str) -> bool:
         if self.job is not None:
             self.say(
-                f"cannot {what} while the arm is busy ({_JOB_WORDS[self.job]}); Esc stops a run",
+                f"cannot {what} while the arm is busy ({JOB_WORDS[self.job]}); Esc stops a run",
                 "warning",
             )
             return True
@@ -754,6 +755,12 @@ class WaypointsPane(Widget):
             self._sync()
         self.say(message)
 
+    def _end_animation_quietly(self) -> None:
+        if self.playback is not None:
+            self._stop_timer()
+            self.playback = None
+            self._hide_progress()
+
     def action_pause(self) -> None:
         pb = self.playback
         if pb is None:
@@ -812,473 +819,6 @@ class WaypointsPane(Widget):
     def _hide_progress(self) -> None:
         self.query_one("#wp-progress").display = False
 
-    # --- files --------------------------------------------------------------------------------
-
-    def action_new(self) -> None:
-        self._unless_unsaved("start a new program", self.session.new_program)
-
-    def action_open(self) -> None:
-        from tm_tui.ui.file_dialogs import PathScreen
-
-        def opened(path: Path | None) -> None:
-            if path is not None:
-                self._select = 0
-                self._sync()
-
-        def ask() -> None:
-            here = self.session.editor.path
-            default = "programs/waypoints/" if Path("programs/waypoints").is_dir() else "./"
-            start = str(here.parent) + "/" if here else default
-            self.app.push_screen(
-                PathScreen(
-                    "Open a waypoint program",
-                    value=_rel(start),
-                    check=self._open_check,
-                    hint="a .toml program",
-                ),
-                opened,
-            )
-
-        self._unless_unsaved("open another program", ask)
-
-    def _open_check(self, path: Path) -> str | None:
-        """Open ``path`` if it is a good program (None), or say why not."""
-        if path.is_dir():
-            return f"{path} is a folder: type a file name (Tab completes)"
-        if not path.exists():
-            return f"there is no file {path}"
-        try:
-            self.session.open_program(path)
-        except TmTuiError as exc:
-            return str(exc)
-        except OSError as exc:
-            return f"cannot read {path}: {exc.strerror or exc}"
-        return None
-
-    def action_save(self) -> None:
-        self.save(then=None)
-
-    def save(self, then=None) -> None:
-        """Save to the program's file (asking for one the first time); ``then()`` after."""
-        if self.session.editor.path is None:
-            self.action_save_as(then=then)
-            return
-        try:
-            self.session.save_program()
-        except (TmTuiError, OSError) as exc:
-            self.say(f"not saved: {_why(exc)}; the file is as it was", "error")
-            return
-        self._sync()
-        if then is not None:
-            then()
-
-    def action_save_as(self, then=None) -> None:
-        from tm_tui.ui.file_dialogs import PathScreen
-
-        editor = self.session.editor
-        here = editor.path
-        if here is not None:
-            start = _rel(str(here))
-        else:  # the project's folder of programs when tm-tui runs in a checkout
-            folder = "programs/waypoints/" if Path("programs/waypoints").is_dir() else ""
-            start = folder + _slug(self.session.program.name) + ".toml"
-
-        def saved(path: Path | None) -> None:
-            if path is not None:
-                self._sync()
-                if then is not None and path.suffix != ".csv":
-                    then()
-
-        self.app.push_screen(
-            PathScreen(
-                "Save the program as",
-                value=start,
-                check=self._save_check,
-                hint="a .toml program, or .csv for the grid",
-                suffixes=(".toml", ".csv"),
-            ),
-            saved,
-        )
-
-    def _save_check(self, path: Path) -> str | None:
-        """Save to ``path`` (None), or say why not; nothing is written then."""
-        if path.is_dir():
-            return f"{path} is a folder: type a file name"
-        if path.suffix not in (".toml", ".csv"):
-            return "end the name with .toml (a program) or .csv (the grid as a table)"
-        if not path.parent.is_dir():
-            return f"there is no folder {path.parent}"
-        own = self.session.editor.path
-        same = own is not None and path.resolve() == own.resolve()
-        if path.exists() and not same and getattr(self, "_overwrite_ok", None) != path:
-            self._overwrite_ok = path
-            return f"{path.name} exists: press Enter again to replace it"
-        self._overwrite_ok = None
-        try:
-            if path.suffix == ".csv":
-                self._export_csv(path)
-                return None
-            s = self.session
-            if s.editor.path is None and s.program.name == "untitled":
-                s.editor.rename(path.stem)  # an untitled program takes its file's name
-            s.save_program(path)
-        except (TmTuiError, OSError) as exc:
-            return f"not saved: {_why(exc)}"
-        return None
-
-    def _export_csv(self, path: Path) -> None:
-        from tm_tui.core.program import program_csv, waypoint_statuses
-        from tm_tui.core.tomlio import atomic_write_text
-
-        s = self.session
-        statuses = waypoint_statuses(self.report) if self.report is not None else None
-        atomic_write_text(path, program_csv(s.program, s.arm, statuses))
-        self.say(f"exported the grid to {path} (the program itself is not saved by this)")
-
-    def _unless_unsaved(self, doing: str, then) -> None:
-        """Run ``then()`` now, or after asking what to do with unsaved changes."""
-        if self._busy(doing):
-            return
-        if not self.session.unsaved_changes():
-            then()
-            return
-        ask_unsaved(self.app, doing, lambda: self.save(then=then), then)
-
-    def action_rename(self) -> None:
-        from tm_tui.ui.file_dialogs import AskScreen
-
-        program = self.session.program
-        value = program.name + (f" | {program.description}" if program.description else "")
-
-        def check(text: str) -> str | None:
-            name, _, description = (part.strip() for part in text.partition("|"))
-            if not name:
-                return "a program needs a name"
-            editor = self.session.editor
-            try:  # one edit, one undo
-                editor.apply(
-                    replace(editor.program, name=name, description=description),
-                    "rename the program",
-                )
-            except TmTuiError as exc:
-                return str(exc)
-            return None
-
-        if not self._busy("rename the program"):
-            self.app.push_screen(
-                AskScreen(
-                    "The program's name", value=value, check=check, hint="name | description"
-                ),
-                lambda text: self.say("renamed the program") if text is not None else None,
-            )
-
-    def action_default_speed(self) -> None:
-        from tm_tui.ui.file_dialogs import AskScreen
-
-        s = self.session
-        sm = s.profile.speed
-
-        def check(text: str) -> str | None:
-            try:
-                speed = int(text.strip())
-            except ValueError:
-                return f"a whole number {sm.min}..{sm.max} (larger is faster), not {text!r}"
-            try:
-                s.editor.set_default_speed(speed)
-            except TmTuiError as exc:
-                return str(exc)
-            return None
-
-        if not self._busy("change the speed"):
-            self.app.push_screen(
-                AskScreen(
-                    "The program's default speed",
-                    value=str(s.program.default_speed),
-                    check=check,
-                    hint=f"{sm.min}..{sm.max}, larger is faster (240 fast, 140 slow)",
-                ),
-                lambda text: self.say(f"default speed {text}") if text is not None else None,
-            )
-
-    # --- recovery -----------------------------------------------------------------------------
-
-    def offer_recovery(self) -> None:
-        """At start: offer back any unsaved work crashed sessions left (restore, discard,
-        later)."""
-        from tm_tui.core.journal import find_all_recoverable
-        from tm_tui.ui.file_dialogs import RecoveryScreen
-
-        try:
-            found = find_all_recoverable()
-        except OSError:
-            return
-        if found:
-            self.app.push_screen(RecoveryScreen(found), self._restore)
-
-    def _restore(self, rec) -> None:
-        from tm_tui.core.journal import Journal, recover_into
-
-        if rec is None:
-            return
-        s = self.session
-        s.end_program()
-        journal = Journal(rec.program_path)
-        try:
-            editor = recover_into(rec, s.profile, journal)
-        except (TmTuiError, OSError) as exc:
-            self.say(
-                f"cannot restore it: {_why(exc)}; it is kept (tm-tui recover lists it)", "error"
-            )
-            s.new_program()
-            return
-        s.use_editor(editor, journal)
-        self._select = 0
-        self._sync()
-        what = str(rec.program_path) if rec.program_path else "an untitled program"
-        if rec.base_changed and rec.program_path is not None and rec.program_path.exists():
-            self.say(
-                f"restored the unsaved edits to {what}; the file has changed on disk "
-                "since: S saves them elsewhere to compare",
-                "warning",
-            )
-        else:
-            self.say(
-                f"restored {rec.edits} unsaved edit{'s' * (rec.edits != 1)} to {what}; "
-                "ctrl+s saves them"
-            )
-        self.app.action_show_tab("waypoints")
-
-    # --- the arm ------------------------------------------------------------------------------
-
-    def _controller(self, what: str):
-        ctl = getattr(self.app, "controller", None)
-        if ctl is None or not self.session.connection.connected:
-            why = self.session.connection.message or "offline"
-            self.say(f"cannot {what}: no arm connected ({why})", "warning")
-            return None
-        return ctl
-
-    def _refuse_unsafe(self, doing: str) -> bool:
-        """True (and say why) when the program fails its safety check."""
-        bad = self.report.failures() if self.report is not None else []
-        if bad:
-            what, i, result = bad[0]
-            where = f"the move to waypoint {i + 1}" if what == "move" else f"waypoint {i + 1}"
-            more = f" (and {len(bad) - 1} more)" if len(bad) > 1 else ""
-            self.say(f"refusing to {doing}: {where}: {result.message}{more}", "error")
-            self.grid.move_cursor(row=i)
-            return True
-        if self.loop is not None and not self.loop.ok:
-            self.say(
-                f"refusing to {doing}: the move from the last waypoint back home: "
-                f"{self.loop.message}",
-                "error",
-            )
-            return True
-        return False
-
-    def _rows(self):
-        program = self.session.program
-        return [replace(wp, speed=program.speed_of(i)) for i, wp in enumerate(program.waypoints)]
-
-    def action_run_online(self) -> None:
-        """Implement the entire sequence: home first, then each waypoint (Esc stops)."""
-        from tm_tui.ui.file_dialogs import Choice, ConfirmScreen
-
-        if self._busy("run the program") or self._refuse_unsafe("run the program"):
-            return
-        if len(self.session.program.waypoints) < 2:
-            self.say("add waypoints first: the program is only home", "warning")
-            return
-        if self._controller("run the program") is None:
-            return
-        n = len(self.session.program.waypoints)
-        secs = sum(self.report.seconds)
-        body = Text.assemble(
-            f"The arm goes home, then to waypoints 2..{n} in turn: {n} moves, about "
-            f"{secs:.0f} s. Every move is checked again from where the arm stands before "
-            "anything is sent.\n",
-            ("Esc stops after the move under way", "bold"),
-            " and sends nothing further; the arm stays where it is.",
-        )
-        self.app.push_screen(
-            ConfirmScreen("Run the program on the arm", body, [Choice("enter", "run", "run")]),
-            lambda answer: self._start_run() if answer == "run" else None,
-        )
-
-    def _start_run(self) -> None:
-        ctl = self._controller("run the program")
-        if ctl is None:
-            return
-        self._end_animation_quietly()
-        rows = self._rows()
-        self.job, self.job_row = "run", 0
-        self._run_rows = rows
-        self._run_total = len(rows)
-        self._sync()
-        self._progress(0.0, f"going home (move 1 of {len(rows)})")
-        self.say("running the program on the arm: Esc stops between moves")
-        ctl.run_sequence(
-            rows[1:], speed=rows[0].speed, progress=self._run_progress, done=self._run_done
-        )
-
-    def _run_progress(self, done: int, total: int) -> None:
-        if self.job != "run":
-            return
-        rows = self._run_rows
-        reached = rows[min(done, len(rows)) - 1]
-        self.session.set_actual(reached.q_deg, reached.grip_mm)  # the ghost follows the arm
-        self.job_row = min(done, len(rows) - 1)
-        nxt = f"moving to waypoint {done + 1}" if done < total else "done"
-        self._progress(done / total, f"{done} of {total} moves, at waypoint {done}; {nxt}")
-        self._sync()
-
-    def _run_done(self, outcome) -> None:
-        self.job, self.job_row = None, None
-        self._hide_progress()
-        self._sync()
-        if isinstance(outcome, BaseException):
-            self.say(f"the run stopped: {_why(outcome)}; nothing further was sent", "error")
-            return
-        if outcome.cancelled:
-            at = max(outcome.moves_done, 1)
-            self.say(
-                f"STOPPED after {outcome.moves_done} of {outcome.moves_total} moves; "
-                f"nothing further was sent. The arm stands at waypoint {at}.",
-                "error",
-            )
-            return
-        self.say(f"done: {outcome.moves_total} moves; the arm is at waypoint {outcome.moves_total}")
-
-    def _end_animation_quietly(self) -> None:
-        if self.playback is not None:
-            self._stop_timer()
-            self.playback = None
-            self._hide_progress()
-
-    def action_save_to_arm(self) -> None:
-        """Save to TeachMover: check, refuse a program too long for the memory, download with
-        @QWRITE, read back with @QDUMP, report."""
-        from tm_tui.core.program import ProgramTooLongError, check_fits_memory
-        from tm_tui.ui.file_dialogs import Choice, ConfirmScreen
-
-        s = self.session
-        if self._busy("download") or self._refuse_unsafe("download the program"):
-            return
-        try:
-            check_fits_memory(s.profile, s.program)
-        except ProgramTooLongError as exc:
-            self.say(f"cannot download: {exc}; nothing was sent", "error")
-            return
-        ctl = self._controller("download the program")
-        if ctl is None:
-            return
-        n, cap = len(s.program.waypoints), s.profile.program_steps
-        body = Text.assemble(
-            "First press ",
-            ("MODE+CLEAR", "bold"),
-            " on the pendant: the arm keeps steps "
-            "from an earlier, longer program and would play them too (the read-back shows "
-            "them).\n",
-            f"Then {n} steps ({n} of {cap} in memory) are written with @QWRITE and read back "
-            "with @QDUMP. The arm does not move. MODE+RUN on the pendant then loops the "
-            "program; p here plays it once.",
-        )
-        choices = [Choice("enter", "download", "download")]
-        if getattr(ctl, "server", None) is not None:
-            choices.append(Choice("c", "MODE+CLEAR the virtual arm, then download", "clear"))
-        self.app.push_screen(
-            ConfirmScreen("Save to TeachMover", body, choices),
-            lambda answer: self._start_download(answer == "clear") if answer else None,
-        )
-
-    def _start_download(self, clear: bool) -> None:
-        ctl = self._controller("download the program")
-        if ctl is None:
-            return
-        if clear and getattr(ctl, "server", None) is not None:
-            ctl.server.arm.clear_memory()  # what MODE+CLEAR on its pendant does
-        self._end_animation_quietly()
-        rows = self._rows()
-        self.job, self.job_row = "download", 0
-        self._sync()
-        self._progress(0.0, f"writing step 1 of {len(rows)}")
-
-        def progress(done: int, total: int) -> None:
-            if self.job == "download":
-                self.job_row = min(done, total - 1)
-                self._progress(
-                    done / (total + 1),
-                    f"wrote step {done} of {total}" + ("; reading back" if done == total else ""),
-                )
-                self._sync()
-
-        ctl.download(rows, progress=progress, done=self._download_done)
-
-    def _download_done(self, outcome) -> None:
-        self.job, self.job_row = None, None
-        self._hide_progress()
-        self._sync()
-        if isinstance(outcome, BaseException):
-            self.say(f"not downloaded: {_why(outcome)}", "error")
-            return
-        if not outcome.ok:
-            first = outcome.differences[0]
-            more = len(outcome.differences) - 1
-            self.say(
-                f"the arm's memory does not hold what was written: {first}"
-                + (f" (and {more} more differences)" if more else ""),
-                "error",
-            )
-            return
-        self.say(
-            f"stored and verified: {len(outcome.written)} steps written and read back "
-            f"in {outcome.seconds:.1f} s; p runs it, MODE+RUN on the pendant loops it"
-        )
-
-    def action_run_stored(self) -> None:
-        """@RUN: play the program stored in the arm once (every move checked first)."""
-        from tm_tui.ui.file_dialogs import Choice, ConfirmScreen
-
-        if self._busy("run the stored program"):
-            return
-        if self._controller("run the stored program") is None:
-            return
-        body = Text.assemble(
-            "The arm plays the program in its memory once (@RUN). tm-tui reads the memory "
-            "first and checks every move it will make.\n",
-            ("Esc cannot stop a stored program", "bold"),
-            ": the pendant's STOP key does.",
-        )
-        self.app.push_screen(
-            ConfirmScreen("Run the stored program", body, [Choice("enter", "run", "run")]),
-            lambda answer: self._start_stored() if answer == "run" else None,
-        )
-
-    def _start_stored(self) -> None:
-        ctl = self._controller("run the stored program")
-        if ctl is None:
-            return
-        self._end_animation_quietly()
-        self.job, self.job_row = "stored", None
-        # the arm says nothing until the program ends: a bar that pulses, for as long as it runs
-        self._progress(None, "the arm is playing its stored program (STOP on the pendant stops it)")
-        self.say("running the stored program (@RUN)")
-        ctl.run_stored(done=self._stored_done)
-
-    def _stored_done(self, outcome) -> None:
-        self.job = None
-        self._hide_progress()
-        self._sync()
-        if isinstance(outcome, BaseException):
-            self.say(f"the stored program did not run: {_why(outcome)}", "error")
-            return
-        self.session.set_actual(outcome.q_deg, outcome.grip_mm)
-        self.say(
-            "the stored program ran: the arm is at its last step, counters "
-            + ",".join(map(str, outcome.steps))
-        )
-
 
 class ProgressLine(Widget):
     """A one-line bar, its percentage and a text. It redraws in place, 20 times a second
@@ -1312,43 +852,6 @@ class ProgressLine(Widget):
             out.append(f"{100 * self.fraction:4.0f}%  ")
         out.append(self.text)
         return out
-
-
-_JOB_WORDS = {
-    "run": "running the program",
-    "download": "downloading",
-    "stored": "playing its stored program",
-}
-
-
-def ask_unsaved(app, doing: str, save, discard, keep=None) -> None:
-    """Ask what to do with unsaved changes before ``doing``: save (then go on), discard them,
-    keep them for later (the journal stays: offered again at the next start), or cancel."""
-    from tm_tui.ui.file_dialogs import Choice, ConfirmScreen
-
-    s = app.session
-    what = str(s.editor.path) if s.editor.path else "the untitled program"
-    choices = [Choice("s", "save", "save"), Choice("d", "discard the changes", "discard")]
-    if keep is not None:
-        choices.append(Choice("k", "keep them for next time", "keep"))
-
-    def answered(answer: str | None) -> None:
-        if answer == "save":
-            save()
-        elif answer == "discard":
-            s.end_program(keep_unsaved=False)
-            discard()
-        elif answer == "keep" and keep is not None:
-            keep()
-
-    app.push_screen(
-        ConfirmScreen(
-            f"Unsaved changes to {what}",
-            f"Before you {doing}: save them, or throw them away?",
-            choices,
-        ),
-        answered,
-    )
 
 
 def _cell_value(program, row: int, column: str, pose) -> str:
@@ -1396,24 +899,3 @@ def _parse(column: str, text: str):
     if not math.isfinite(value):
         raise ValueError(f"type a finite number, not {text.strip()!r}")
     return value
-
-
-def _why(exc: BaseException) -> str:
-    return " ".join([str(exc) or type(exc).__name__, *getattr(exc, "__notes__", [])])
-
-
-def _rel(path: str) -> str:
-    """A path relative to the current folder when it is inside it (shorter to read)."""
-    try:
-        p = Path(path)
-        rel = p.resolve().relative_to(Path.cwd())
-        text = str(rel)
-        return text + ("/" if path.endswith("/") and text != "." else "")
-    except (ValueError, OSError):
-        return path
-
-
-def _slug(name: str) -> str:
-    import re
-
-    return re.sub(r"[^a-z0-9]+", "_", name.lower()).strip("_") or "program"
