@@ -279,6 +279,160 @@ class QWriteRecord:
         return cls(l1, 255 - (l2 >> 8), positions, l2 & 0xFF)  # type: ignore[arg-type]
 
 
+# --- parsing command lines ---------------------------------------------------------------------
+
+_WORD = re.compile(r"([A-Za-z]+)(.*)", re.S)
+_INT_TOKEN = re.compile(r"[+-]?[0-9]+")
+_NO_ARGS = (READ, CLOSE, SET, RESET, QDUMP, RUN)
+_TAKES_ARGS = {STEP: "sp,j1,j2,j3,j4,j5,j6[,out]", QWRITE: "l1,...,l8", ARM: "c", DELAY: "n"}
+
+
+@dataclass(frozen=True)
+class CommandLine:
+    """One host-to-arm line, parsed: the command symbol, the word and its integer arguments
+    (``new_symbol`` for @ARM). ``encode()`` gives the canonical bytes the arm reads."""
+
+    symbol: str
+    word: str
+    args: tuple[int, ...] = ()
+    new_symbol: str = ""
+
+    @property
+    def speed(self) -> int:
+        """@STEP's speed field."""
+        return self.args[0]
+
+    @property
+    def rel_steps(self) -> tuple[int, ...]:
+        """@STEP's six relative half-step counts."""
+        return tuple(self.args[1:7])
+
+    @property
+    def out(self) -> int | None:
+        """@STEP's optional output bits."""
+        return self.args[7] if len(self.args) > 7 else None
+
+    @property
+    def moves(self) -> bool:
+        """Whether the arm may move: @RUN, @CLOSE, or a @STEP with a non-zero count."""
+        if self.word == STEP:
+            return any(self.rel_steps)
+        return self.word in (RUN, CLOSE)
+
+    def encode(self) -> bytes:
+        if self.word == STEP:
+            return encode_step(
+                self.speed, self.rel_steps, self.out, self.symbol, speed_range=(0, 255)
+            )
+        if self.word == QWRITE:
+            return encode_qwrite(self.args, self.symbol)
+        if self.word == ARM:
+            return encode_arm(self.new_symbol, self.symbol)
+        if self.word == DELAY:
+            return encode_delay(self.args[0], self.symbol)
+        return _line(self.symbol, self.word)
+
+    @property
+    def text(self) -> str:
+        """The canonical line without its CR, as the log shows it."""
+        return self.encode()[:-1].decode("ascii")
+
+
+def _arg_ints(word: str, rest: str) -> list[int]:
+    rest = rest.strip(" \t\r\n")
+    if not rest:
+        return []
+    tokens = [t.strip(" \t") for t in rest.split(",")]
+    if tokens[-1] == "":
+        tokens.pop()  # a trailing comma
+    if word in _NO_ARGS and tokens and tokens[0] == "":
+        tokens.pop(0)  # "@RESET, 0", as some client programs send
+    values = []
+    for t in tokens:
+        if not _INT_TOKEN.fullmatch(t):
+            if re.fullmatch(r"[+-]?[0-9]*\.[0-9]*", t) and any(ch.isdigit() for ch in t):
+                raise CommandError(
+                    f"@{word} takes whole numbers only, got {t!r}: the arm misbehaves on "
+                    f"decimals, so tm-tui never sends one"
+                )
+            raise CommandError(
+                f"@{word}: {t!r} is not a number"
+                if t
+                else f"@{word}: an empty field between commas"
+            )
+        values.append(int(t))
+    return values
+
+
+def parse_command(line: bytes | str, symbol: str | None = None) -> CommandLine:
+    """A command line as the arm reads it, tolerant of what people and older programs send:
+    lower case, no symbol (``symbol`` is used: ``READ`` means ``@READ``), spaces after the word
+    and around commas, a trailing comma, ``, 0`` after a command without arguments, CR or LF at
+    the end. Raises ``CommandError`` saying what is wrong (and how the command is written)."""
+    text = line.decode("latin-1") if isinstance(line, bytes | bytearray) else str(line)
+    text = text.strip(" \t\r\n")
+    if not text:
+        raise CommandError("an empty line: type one of the ten commands, like @READ")
+    if text[0].isalpha():
+        if symbol is None:
+            raise CommandError(f"{text!r} has no command symbol (like @ in @READ)")
+        sym = check_symbol(symbol)
+        body = text
+    else:
+        sym, body = text[0], text[1:]
+        try:
+            check_symbol(sym)
+        except CommandError:
+            raise CommandError(
+                f"{text!r} does not start with a command symbol (like @ in @READ)"
+            ) from None
+    m = _WORD.fullmatch(body)
+    word = m.group(1).upper() if m else ""
+    if word not in COMMAND_WORDS:
+        shown = word or body.split(" ")[0]
+        raise CommandError(
+            f"unknown command {shown!r}: the TeachMover knows "
+            + ", ".join(f"{sym}{w}" for w in COMMAND_WORDS)
+        )
+    rest = m.group(2)
+    usage = f"{sym}{word} {_TAKES_ARGS[word]}" if word in _TAKES_ARGS else f"{sym}{word}"
+    if word == ARM:
+        new = rest.strip(" \t\r\n")
+        try:
+            check_symbol(new)
+        except CommandError as exc:
+            raise CommandError(f"{usage}: {exc}") from None
+        return CommandLine(sym, word, (), new)
+    args = _arg_ints(word, rest)
+    if word in _NO_ARGS:
+        if args and args != [0]:
+            raise CommandError(f"{sym}{word} takes no arguments, got {rest.strip()!r}")
+        return CommandLine(sym, word)
+    if word == STEP:
+        if len(args) not in (7, 8):
+            raise CommandError(f"{usage} needs 7 or 8 numbers, got {len(args)}")
+        if not 0 <= args[0] <= 255:
+            raise CommandError(f"{usage}: the speed must be 0..255, got {args[0]}")
+        try:
+            _steps(args[1:7], "@STEP")
+        except StepRangeError as exc:
+            raise CommandError(str(exc)) from None
+        if len(args) == 8 and not 0 <= args[7] <= OUTPUT_BITS_MAX:
+            raise CommandError(
+                f"{usage}: the output bits must be 0..{OUTPUT_BITS_MAX}, got {args[7]}"
+            )
+    elif word == QWRITE:
+        if len(args) != 8:
+            raise CommandError(f"{usage} needs 8 numbers, got {len(args)}")
+        QWriteRecord.from_words(args)  # a word out of range or step 0: CommandError
+    elif word == DELAY:
+        if len(args) != 1:
+            raise CommandError(f"{usage} needs one number, got {len(args)}")
+        if not 0 <= args[0] <= DELAY_MAX:
+            raise CommandError(f"{usage}: the delay must be 0..{DELAY_MAX}, got {args[0]}")
+    return CommandLine(sym, word, tuple(args))
+
+
 # --- replies -----------------------------------------------------------------------------------
 
 _INTS = re.compile(rb"-?[0-9]+(?:,-?[0-9]+)*")
@@ -290,7 +444,8 @@ def split_lines(buffer: bytes) -> tuple[list[bytes], bytes]:
     return lines, rest
 
 
-def _hint(line: bytes) -> str:
+def hint(line: bytes) -> str:
+    """Why a received line is not a reply, in words (empty when nothing obvious is wrong)."""
     if not line:
         return " (an empty line: the arm never sends one)"
     if LF in line:
@@ -315,7 +470,7 @@ def parse_line(line: bytes | str, count: int | None = None, *, what: str = "repl
     raw = line.encode("latin-1", "replace") if isinstance(line, str) else bytes(line)
     if CR in raw or not _INTS.fullmatch(raw):
         raise ProtocolError(
-            f"the {what} {quote(raw + CR)} is not a line of comma-separated integers" + _hint(raw),
+            f"the {what} {quote(raw + CR)} is not a line of comma-separated integers" + hint(raw),
             raw + CR,
         )
     values = [int(v) for v in raw.split(b",")]
@@ -332,7 +487,7 @@ def parse_status(line: bytes | str) -> int:
     raw = line.encode("latin-1", "replace") if isinstance(line, str) else bytes(line)
     if len(raw) != 1 or not raw.isdigit():
         raise ProtocolError(
-            f"expected a status digit from the arm, got {quote(raw + CR)}" + _hint(raw), raw + CR
+            f"expected a status digit from the arm, got {quote(raw + CR)}" + hint(raw), raw + CR
         )
     return int(raw)
 
@@ -372,7 +527,7 @@ def parse_reply(data: bytes, expect_lines: int | None = None) -> list[str]:
     """
     lines, rest = split_lines(bytes(data))
     if rest:
-        raise ProtocolError(f"the reply {quote(data)} does not end with CR" + _hint(rest), data)
+        raise ProtocolError(f"the reply {quote(data)} does not end with CR" + hint(rest), data)
     if not lines:
         raise ProtocolError("an empty reply: the arm always answers at least a status line", data)
     parse_status(lines[0])

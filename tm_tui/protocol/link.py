@@ -21,6 +21,7 @@ import sys
 import threading
 import time
 from collections.abc import Callable, Collection
+from dataclasses import dataclass
 
 from tm_tui.protocol.commands import parse_line, parse_status, split_lines
 from tm_tui.protocol.errors import (
@@ -41,6 +42,45 @@ the wall-clock time (``time.time()``) they were written or read. Called from the
 transaction; keep it quick (append to a queue), and never call the link from inside it."""
 
 BITS_PER_CHAR = 10  # 8N1: start bit, 8 data bits, stop bit
+PARITIES = {"N": "none", "E": "even", "O": "odd", "M": "mark", "S": "space"}
+BAUD_RATES = (110, 300, 600, 1200, 2400, 4800, 9600, 19200, 38400, 57600, 115200)
+
+
+@dataclass(frozen=True)
+class LineSettings:
+    """Baud rate and character framing. The TeachMover uses 9600 8N1 (its baud switch can
+    select 110 to 9600); the others are for adapters and arms that were set up differently."""
+
+    baud: int = 9600
+    bytesize: int = 8
+    parity: str = "N"
+    stopbits: float = 1
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.baud, int) or self.baud <= 0:
+            raise ValueError(f"the baud rate must be a positive whole number, got {self.baud!r}")
+        if self.bytesize not in (5, 6, 7, 8):
+            raise ValueError(f"data bits must be 5, 6, 7 or 8, got {self.bytesize!r}")
+        if self.parity not in PARITIES:
+            raise ValueError(f"parity must be one of {', '.join(PARITIES)}, got {self.parity!r}")
+        if self.stopbits not in (1, 1.5, 2):
+            raise ValueError(f"stop bits must be 1, 1.5 or 2, got {self.stopbits!r}")
+
+    @property
+    def framing(self) -> str:
+        """Like ``8N1``."""
+        return f"{self.bytesize}{self.parity}{self.stopbits:g}"
+
+    @property
+    def label(self) -> str:
+        """Like ``9600 8N1``."""
+        return f"{self.baud} {self.framing}"
+
+    @property
+    def bits_per_char(self) -> float:
+        """Start bit, data bits, parity bit, stop bits."""
+        return 1 + self.bytesize + (self.parity != "N") + self.stopbits
+
 
 _MISSING_ERRNOS = {errno.ENOENT, errno.ENODEV, errno.ENXIO, errno.EIO}
 
@@ -90,10 +130,18 @@ def list_ports() -> list[str]:
 class Link:
     """One open serial port to one arm. Create with ``Link.open``."""
 
-    def __init__(self, ser, url: str, baud: int, listeners: Collection[Listener] = ()):
+    def __init__(
+        self,
+        ser,
+        url: str,
+        baud: int,
+        listeners: Collection[Listener] = (),
+        line: LineSettings | None = None,
+    ):
         self._ser = ser
         self.url = url
         self.baud = baud
+        self.line = line or LineSettings(int(baud))
         self._lock = threading.Lock()  # one command in flight
         self._listeners_lock = threading.Lock()
         self._listeners: tuple[Listener, ...] = tuple(listeners)
@@ -114,23 +162,31 @@ class Link:
         *,
         exclusive: bool = True,
         listener: Listener | None = None,
+        bytesize: int = 8,
+        parity: str = "N",
+        stopbits: float = 1,
     ) -> Link:
-        """Open ``url`` at ``baud`` 8N1, DTR and RTS low, exclusively unless told otherwise.
+        """Open ``url`` at ``baud`` 8N1 (or the framing given), DTR and RTS low, exclusively
+        unless told otherwise.
 
         Raises ``PortBusyError`` (another program holds it), ``PortNotFoundError``, or
-        ``LinkError`` (permission, bad URL) with what to do about it.
+        ``LinkError`` (permission, bad URL, bad settings) with what to do about it.
         """
         import serial
 
         url = str(url)
         try:
+            line = LineSettings(int(baud), bytesize, parity, stopbits)
+        except ValueError as exc:
+            raise LinkError(f"cannot open {url} with these settings: {exc}", url) from None
+        try:
             ser = serial.serial_for_url(
                 url,
                 do_not_open=True,
-                baudrate=int(baud),
-                bytesize=serial.EIGHTBITS,
-                parity=serial.PARITY_NONE,
-                stopbits=serial.STOPBITS_ONE,
+                baudrate=line.baud,
+                bytesize=line.bytesize,
+                parity=line.parity,
+                stopbits=line.stopbits,
                 xonxoff=False,
                 rtscts=False,
                 dsrdtr=False,
@@ -147,7 +203,7 @@ class Link:
             ser.open()
         except (serial.SerialException, OSError) as exc:
             raise _open_error(url, exc) from None
-        link = cls(ser, url, int(baud), [listener] if listener else [])
+        link = cls(ser, url, line.baud, [listener] if listener else [], line)
         if exclusive:
             try:
                 link._lock_tty()
@@ -220,7 +276,7 @@ class Link:
 
     def __repr__(self) -> str:
         state = "open" if self.is_open else "closed"
-        return f"<Link {self.url} {self.baud} 8N1 {state}>"
+        return f"<Link {self.url} {self.line.label} {state}>"
 
     # --- listeners -------------------------------------------------------------------------
 
@@ -244,7 +300,7 @@ class Link:
 
     def wire_seconds(self, nbytes: int) -> float:
         """How long ``nbytes`` take on the wire at this baud (8N1: 10 bits per character)."""
-        return nbytes * BITS_PER_CHAR / self.baud
+        return nbytes * self.line.bits_per_char / self.baud
 
     # --- one transaction -------------------------------------------------------------------
 
