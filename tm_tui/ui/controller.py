@@ -5,6 +5,11 @@ thread (the app's ``spawn`` starts a Textual thread worker), so at most one comm
 flight and the UI thread never waits on the port. A new live-link move replaces a move that is
 still waiting, so a burst of jogs ends with the arm at the latest target, not replaying each
 one. Results go back to the session through ``post`` (the app's hop onto the UI thread).
+
+The serial console uses the same lane: ``run(job)`` runs ``job(ops)`` after whatever is queued
+(so a hand-typed command never interleaves with a Command-pane move), ``add_listener`` hears
+every byte of every link the controller opens, ``reconnect`` / ``disconnect`` change the port,
+and ``set_symbol`` picks the arm on a daisy chain.
 """
 
 from __future__ import annotations
@@ -13,10 +18,16 @@ import threading
 from collections import deque
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any
 
 from tm_tui.ui.session import ArmState, Connection, Session
 
+if TYPE_CHECKING:
+    from tm_tui.protocol.link import LineSettings, Listener
+    from tm_tui.protocol.operations import ArmOperations
+
 Job = Callable[[], None]
+CLOSE_WAIT_S = 5.0  # how long a disconnect waits for the old port to close (it never blocks the UI)
 
 
 def _thread_spawn(fn: Job) -> None:
@@ -96,6 +107,8 @@ class ArmController:
         self.profile = session.profile
         self.port = port
         self.baud = baud or self.profile.serial.baud
+        self.line: LineSettings | None = None  # data bits, parity, stop bits (None: 8N1)
+        self.symbol = self.profile.serial.command_symbol  # which arm on a daisy chain
         self.speedup = speedup
         self._post = post
         self.lane = ArmLane(spawn)
@@ -106,6 +119,8 @@ class ArmController:
         self._stop = threading.Event()
         self._closed = False
         self.kind = "port" if port else "virtual"
+        self._listeners: list[Listener] = []
+        self._closing_links: list[threading.Thread] = []
 
     # --- what the session asks (each returns at once; the work runs on the lane) --------------
 
@@ -151,6 +166,130 @@ class ArmController:
                 except Exception:
                     pass
 
+    # --- for the serial console ------------------------------------------------------------
+
+    def add_listener(self, fn: Listener) -> None:
+        """Hear every byte sent and received on every link this controller opens, now and
+        after a reconnect (``fn(direction, data, timestamp)`` on the link's thread)."""
+        if fn not in self._listeners:
+            self._listeners.append(fn)
+            if self.link is not None:
+                self.link.add_listener(fn)
+
+    def remove_listener(self, fn: Listener) -> None:
+        if fn in self._listeners:
+            self._listeners.remove(fn)
+        if self.link is not None:
+            self.link.remove_listener(fn)
+
+    def run(
+        self,
+        job: Callable[[ArmOperations], Any],
+        *,
+        done: Callable[[Any], None] | None = None,
+        failed: Callable[[BaseException], None] | None = None,
+        moving: bool = False,
+    ) -> None:
+        """Run ``job(ops)`` on the lane after whatever is queued; its result goes to ``done``
+        (or its exception to ``failed``) on the UI thread. ``moving``: the header shows the
+        arm moving meanwhile. A link error also puts the connection in the error state."""
+
+        def lane_job() -> None:
+            ops = self.ops
+            if ops is None:
+                from tm_tui.protocol.errors import LinkError
+
+                exc = LinkError("no arm connected: choose a port and connect first")
+                if failed is not None:
+                    self._post(lambda: failed(exc))
+                return
+            if moving:
+                self._stop.clear()
+                self._state(ArmState.MOVING)
+            try:
+                result = job(ops)
+            except Exception as exc:
+                self.symbol = ops.symbol  # a job may have changed it (@ARM)
+                from tm_tui.protocol.errors import LinkError
+
+                if isinstance(exc, LinkError):
+                    self._state(ArmState.ERROR, _why(exc))
+                elif moving:
+                    self._state(ArmState.IDLE, "")
+                if failed is not None:
+                    self._post(lambda: failed(exc))
+                return
+            self.symbol = ops.symbol
+            if moving:
+                self.stats.moves += 1
+                self._state(ArmState.IDLE, "")
+            if done is not None:
+                self._post(lambda: done(result))
+
+        self.lane.submit(lane_job)
+
+    def disconnect(self, message: str | None = "disconnected") -> None:
+        """Close the port now: waiting jobs are dropped and a command in flight ends at once
+        (with ``LinkDisconnectedError``). The virtual arm keeps running, so a reconnect finds
+        its counters and program where they were. Never blocks the UI thread. ``message``
+        (None: say nothing) is what the header shows once the port is closed."""
+        self.lane.cancel()
+        link = self.link
+        if link is not None:
+            # Link.close waits for the transaction in flight to notice; not on the UI thread.
+            t = threading.Thread(target=link.close, name="tm-tui-close", daemon=True)
+            t.start()
+            self._closing_links.append(t)
+
+        def after() -> None:
+            for t in self._closing_links:
+                t.join(CLOSE_WAIT_S)
+            self._closing_links = [t for t in self._closing_links if t.is_alive()]
+            if self.link is link:
+                self.link = self.ops = None
+            if message is not None:
+                self._tell(Connection(self.kind, self.port or "", ArmState.OFFLINE, message))
+
+        self.lane.submit(after)
+
+    def reconnect(self, port: str | None = None, line: LineSettings | None = None) -> None:
+        """Close the current port (if any) and connect to ``port`` (None: the virtual arm)
+        with ``line``'s baud and framing (None: the profile's baud, 8N1)."""
+        if self._closed:
+            return
+        self.disconnect(None)
+        self.port = port
+        self.kind = "port" if port else "virtual"
+        self.line = line
+        self.baud = line.baud if line is not None else self.profile.serial.baud
+        self.connect()
+
+    @property
+    def connected(self) -> bool:
+        return self.ops is not None and self.link is not None and self.link.is_open
+
+    def set_symbol(self, symbol: str) -> None:
+        """Talk to the arm on a daisy chain that answers ``symbol`` from now on. Nothing is
+        sent (the arm's own symbol is changed with @ARM); the next job uses it."""
+        from tm_tui.protocol.commands import check_symbol
+
+        check_symbol(symbol)
+        self.symbol = symbol
+
+        def use() -> None:
+            if self.ops is not None:
+                self.ops.symbol = symbol
+
+        self.lane.submit(use)
+
+    def _drop_link(self) -> None:
+        link, self.link, self.ops = self.link, None, None
+        if link is not None:
+            try:
+                link.close()
+            except Exception:
+                pass
+
     # --- jobs (on the worker) ------------------------------------------------------------------
 
     def _tell(self, connection: Connection) -> None:
@@ -165,20 +304,38 @@ class ArmController:
     def _connect_job(self) -> None:
         device = self.port
         try:
-            from tm_tui.protocol.link import Link
+            from functools import partial
+
+            from tm_tui.core.safety import check_move
+            from tm_tui.protocol.link import LineSettings, Link
             from tm_tui.protocol.operations import ArmOperations
 
             if device is None:
-                from tm_tui.emulator import start_virtual_arm
+                if self.server is None or not self.server.alive:
+                    from tm_tui.emulator import start_virtual_arm
 
-                self.server = start_virtual_arm(self.profile, speedup=self.speedup)
+                    self.server = start_virtual_arm(self.profile, speedup=self.speedup)
                 device = self.server.port
-            self.link = Link.open(device, self.baud, exclusive=True)
-            self.ops = ArmOperations(self.link, self.profile, check=True)
+            line = self.line or LineSettings(self.baud)
+            self.link = Link.open(
+                device,
+                self.baud,
+                exclusive=True,
+                bytesize=line.bytesize,
+                parity=line.parity,
+                stopbits=line.stopbits,
+            )
+            for fn in self._listeners:
+                self.link.add_listener(fn)
+            # every move is checked from the counters read first (core.safety)
+            self.ops = ArmOperations(
+                self.link, self.profile, check=partial(check_move, self.profile)
+            )
+            self.ops.symbol = self.symbol
             q_deg, grip = self._read_pose()
         except Exception as exc:  # a port that will not open: say why, stay disconnected
             self._tell(Connection(self.kind, self.port or "", ArmState.ERROR, _why(exc)))
-            self.close()
+            self._drop_link()
             return
         self._tell(Connection(self.kind, device, ArmState.IDLE, "connected"))
         self._post(lambda: self.session.set_actual(q_deg, grip))

@@ -1,0 +1,57 @@
+"""Shared by the serial console's tests: a virtual arm on a real pty, ArmOperations with the real
+safety check, a recorder of the wire, and waiting without sleeping longer than needed."""
+
+from __future__ import annotations
+
+import threading
+import time
+from functools import partial
+
+from tm_tui.core.arm import default_profile
+from tm_tui.core.safety import check_move
+from tm_tui.core.steps import relative_steps, steps_from_joints
+from tm_tui.protocol.operations import ArmOperations, Timing
+
+SPEEDUP = 400.0  # a 2000-half-step move takes 10 ms instead of 4 s
+
+
+class Wire:
+    """Every byte a link sent and received (a link listener)."""
+
+    def __init__(self) -> None:
+        self.events: list[tuple[str, bytes, float]] = []
+        self._lock = threading.Lock()
+
+    def __call__(self, direction: str, data: bytes, ts: float) -> None:
+        with self._lock:
+            self.events.append((direction, data, ts))
+
+    def sent(self) -> list[bytes]:
+        with self._lock:
+            return [d for k, d, _ in self.events if k == "tx"]
+
+    def clear(self) -> None:
+        with self._lock:
+            self.events.clear()
+
+
+def checked_ops(link, profile=None, speedup: float = SPEEDUP) -> ArmOperations:
+    """ArmOperations as the app makes them: every move checked by core.safety."""
+    profile = profile or default_profile()
+    timing = Timing(margin_s=0.5, time_scale=1 / speedup, dump_idle_s=0.05)
+    return ArmOperations(link, profile, partial(check_move, profile), timing=timing)
+
+
+def into_the_table(profile, here=(0,) * 6) -> tuple[int, ...]:
+    """@STEP counts from ``here`` to the arm pointing 35 deg down: the hand goes into the table."""
+    target = steps_from_joints(profile, (0, -35, 0, 0, 0), 0)
+    return relative_steps(target, here)
+
+
+def wait_for(predicate, timeout: float = 5.0, what: str = "the condition") -> None:
+    """Wait (in short naps) until ``predicate()`` is true; fail the test after ``timeout``."""
+    deadline = time.monotonic() + timeout
+    while not predicate():
+        if time.monotonic() > deadline:
+            raise AssertionError(f"timed out waiting for {what}")
+        time.sleep(0.005)

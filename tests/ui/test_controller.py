@@ -1,0 +1,115 @@
+"""The arm controller against the virtual arm over a real pty: moves checked by the safety layer,
+console jobs on the same lane, listeners, disconnect mid-command, reconnect, busy and missing
+ports, the arm on a daisy chain."""
+
+import pytest
+
+from tm_tui.core.errors import CollisionError
+from tm_tui.emulator import start_virtual_arm
+from tm_tui.protocol.errors import LinkDisconnectedError
+from tm_tui.protocol.link import LineSettings, Link
+from tm_tui.ui.controller import ArmController
+from tm_tui.ui.session import ArmState, Session
+
+from .serial_helpers import SPEEDUP, Wire, wait_for
+
+
+def controller(**kw):
+    session = Session()
+    ctl = ArmController(session, speedup=kw.pop("speedup", SPEEDUP), **kw)
+    session.attach(ctl)
+    return session, ctl
+
+
+@pytest.fixture
+def virtual():
+    session, ctl = controller()
+    wire = Wire()
+    ctl.add_listener(wire)
+    ctl.connect()
+    wait_for(lambda: session.connection.state is ArmState.IDLE, what="connected")
+    yield session, ctl, wire
+    ctl.close()
+
+
+def run_and_wait(ctl, job, **kw):
+    out = {}
+    ctl.run(
+        job, done=lambda r: out.setdefault("done", r), failed=lambda e: out.setdefault("err", e)
+    )
+    wait_for(lambda: out, what="the job")
+    return out
+
+
+def test_moves_are_checked_by_the_safety_layer(virtual):
+    session, ctl, wire = virtual
+    ctl.implement((10, 30, -60, 0, 0), 5)  # safe: made
+    wait_for(lambda: ctl.server.arm.counters[0] == 196 and not ctl.lane.busy, what="the move")
+    wire.clear()
+    out = run_and_wait(ctl, lambda ops: ops.move_to((0, -35, 0, 0, 0), 0))  # into the table
+    assert isinstance(out["err"], CollisionError) and "table" in str(out["err"])
+    assert wire.sent() == [b"@READ\r"]  # read, checked, refused: no @STEP
+
+
+def test_console_jobs_wait_their_turn_behind_moves(virtual):
+    session, ctl, wire = virtual
+    wire.clear()
+    ctl.implement((30, 20, -40, 0, 0), 0)
+    out = run_and_wait(ctl, lambda ops: ops.read_position())
+    sent = wire.sent()
+    # implement: read, read, @STEP, read back; then the console's read, after all of it
+    assert [x[:5] for x in sent] == [b"@READ", b"@READ", b"@STEP", b"@READ", b"@READ"]
+    assert out["done"].steps == ctl.server.arm.counters  # the read saw the move finished
+
+
+def test_the_listener_hears_every_link_and_the_symbol_follows_arm(virtual):
+    session, ctl, wire = virtual
+    run_and_wait(ctl, lambda ops: ops.set_symbol("#"))
+    assert ctl.symbol == "#"
+    ctl.reconnect(None)
+    wait_for(lambda: session.connection.state is ArmState.IDLE, what="reconnected")
+    assert wire.sent()[-1] == b"#READ\r"  # the new link is heard, with the arm's new symbol
+
+
+def test_disconnect_mid_command_ends_it_at_once_and_reconnect_finds_the_arm():
+    session, ctl = controller(speedup=2)  # a 1500-half-step move takes 1.5 s
+    ctl.connect()
+    wait_for(lambda: session.connection.state is ArmState.IDLE)
+    out = {}
+    ctl.run(
+        lambda ops: ops.move_steps((1500, 0, 0, 0, 0, 0)),
+        failed=lambda e: out.setdefault("err", e),
+        moving=True,
+    )
+    wait_for(lambda: ctl.server.arm.moving, what="the move to start")
+    assert session.connection.state is ArmState.MOVING
+    ctl.disconnect()
+    wait_for(lambda: "err" in out, timeout=1.0, what="the command to end")  # not after 1.5 s
+    assert isinstance(out["err"], LinkDisconnectedError)
+    wait_for(lambda: session.connection.state is ArmState.OFFLINE, timeout=1.0)
+    assert session.connection.message == "disconnected" and not ctl.connected
+    assert ctl.server.alive  # the virtual arm is still switched on, finishing its move
+    wait_for(lambda: not ctl.server.arm.moving, what="the move to end")  # it answers nobody till
+    ctl.reconnect(None)
+    wait_for(lambda: session.connection.state is ArmState.IDLE, timeout=5)
+    assert run_and_wait(ctl, lambda ops: ops.read_position())["done"].steps[0] == 1500
+    ctl.close()
+
+
+def test_busy_and_missing_ports_say_so_and_the_next_connect_works(virtual):
+    session, ctl, wire = virtual
+    with start_virtual_arm(speedup=SPEEDUP) as other:
+        holder = Link.open(other.port)  # another program holds it
+        ctl.reconnect(other.port, LineSettings(9600))
+        wait_for(lambda: session.connection.state is ArmState.ERROR, what="the error")
+        assert "port busy" in session.connection.message
+        assert other.port in session.connection.message
+        holder.close()
+        ctl.reconnect(other.port, LineSettings(2400, 8, "N", 1))
+        wait_for(lambda: session.connection.state is ArmState.IDLE, what="connected")
+        assert ctl.link.line.label == "2400 8N1" and session.connection.device == other.port
+        ctl.reconnect("/dev/ttyNOPE")
+        wait_for(lambda: session.connection.state is ArmState.ERROR, what="the error")
+        assert "no serial port /dev/ttyNOPE" in session.connection.message
+        out = run_and_wait(ctl, lambda ops: ops.read_position())
+        assert "no arm connected" in str(out["err"])
