@@ -1,0 +1,148 @@
+"""Hand-typed commands against the virtual arm over a real pty: each of the ten carried out, moves
+checked from the counters read first, a refused move never on the wire, and an override sent only
+while the check still fails exactly as the user was shown."""
+
+import pytest
+
+from tm_tui.core.arm import default_profile
+from tm_tui.core.steps import steps_from_joints
+from tm_tui.emulator import start_virtual_arm
+from tm_tui.protocol.commands import QWriteRecord, parse_command
+from tm_tui.protocol.errors import ArmStatusError, CommandError
+from tm_tui.protocol.link import Link
+from tm_tui.ui.console_commands import (
+    Blocked,
+    Done,
+    StaleCheckError,
+    execute,
+    execute_override,
+)
+
+from .serial_helpers import SPEEDUP, Wire, checked_ops, into_the_table
+
+
+@pytest.fixture
+def profile():
+    return default_profile()
+
+
+@pytest.fixture
+def server(profile):
+    with start_virtual_arm(profile, speedup=SPEEDUP, object_width_mm=20) as srv:
+        yield srv
+
+
+@pytest.fixture
+def wire():
+    return Wire()
+
+
+@pytest.fixture
+def ops(server, wire, profile):
+    with Link.open(server.port, listener=wire) as link:
+        yield checked_ops(link, profile)
+
+
+def typed(text):
+    return parse_command(text, "@")
+
+
+def test_a_safe_step_reads_the_counters_first_then_moves(ops, server, wire):
+    server.arm.counters = (100, 0, 0, 0, 0, 0)
+    out = execute(ops, typed("@STEP 240,200,0,0,0,0,0"))
+    assert isinstance(out, Done) and out.position.steps == (300, 0, 0, 0, 0, 0)
+    assert wire.sent() == [b"@READ\r", b"@STEP 240,200,0,0,0,0,0\r"]
+    assert server.arm.counters == (300, 0, 0, 0, 0, 0)
+    assert out.position.q_deg[0] == pytest.approx(300 / 19.64, abs=0.01)
+
+
+def test_an_unsafe_step_is_blocked_and_never_sent_then_overridden(ops, server, wire, profile):
+    rel = into_the_table(profile)
+    line = typed("@STEP 240," + ",".join(map(str, rel)))
+    out = execute(ops, line)
+    assert isinstance(out, Blocked) and out.kind == "collision" and out.overridable
+    assert "table" in out.reason and out.start == (0,) * 6 and out.target == rel
+    assert wire.sent() == [b"@READ\r"] and server.arm.counters == (0,) * 6
+    wire.clear()
+    done = execute_override(ops, out)
+    assert done.overridden and done.position.steps == rel
+    assert wire.sent() == [b"@READ\r", line.encode()]  # the counters read again, then the line
+    assert server.arm.counters == rel
+
+
+def test_an_override_after_the_arm_moved_is_not_sent(ops, server, wire, profile):
+    out = execute(ops, typed("@STEP 240," + ",".join(map(str, into_the_table(profile)))))
+    server.arm.counters = (50, 0, 0, 0, 0, 0)  # the pendant moved it meanwhile
+    wire.clear()
+    with pytest.raises(StaleCheckError, match="the arm has moved since .* nothing was sent"):
+        execute_override(ops, out)
+    assert wire.sent() == [b"@READ\r"] and server.arm.counters == (50, 0, 0, 0, 0, 0)
+
+
+def test_a_counter_overflow_cannot_be_overridden(ops, server):
+    server.arm.counters = (32000, 0, 0, 0, 0, 0)
+    out = execute(ops, typed("@STEP 240,1000,0,0,0,0,0"))
+    assert isinstance(out, Blocked) and not out.overridable
+    with pytest.raises(CommandError, match="cannot be overridden"):
+        execute_override(ops, out)
+    assert server.arm.counters == (32000, 0, 0, 0, 0, 0)
+
+
+def test_typed_speed_outside_the_profile_is_refused_not_clamped(ops, wire):
+    with pytest.raises(CommandError, match="speed 250 is outside .* 0..240"):
+        execute(ops, typed("@STEP 250,10,0,0,0,0,0"))
+    assert wire.sent() == []
+
+
+def test_a_line_for_another_arm_on_the_chain_is_refused(ops, wire):
+    with pytest.raises(CommandError, match="for the arm answering '#'"):
+        execute(ops, typed("#READ"))
+    assert wire.sent() == []
+
+
+def test_run_checks_every_stored_step_and_can_be_overridden(ops, server, wire, profile):
+    safe = steps_from_joints(profile, (20, 30, -60, 0, 0), 10)
+    table = steps_from_joints(profile, (0, -35, 0, 0, 0), 0)
+    server.arm.load_memory([QWriteRecord(1, 240, safe), QWriteRecord(2, 240, table)])
+    out = execute(ops, typed("@RUN"))
+    assert isinstance(out, Blocked) and out.move == "stored step 2" and "table" in out.reason
+    assert b"@RUN\r" not in wire.sent() and server.arm.counters == (0,) * 6
+    done = execute_override(ops, out)
+    assert done.overridden and server.arm.counters == table
+    assert wire.sent()[-3:] == [b"@READ\r", b"@QDUMP\r", b"@RUN\r"]
+
+
+def test_run_of_a_safe_program_and_close(ops, server, profile):
+    target = steps_from_joints(profile, (10, 40, -70, 0, 0), 40)
+    server.arm.load_memory([QWriteRecord(1, 240, target)])
+    out = execute(ops, typed("@RUN"))
+    assert isinstance(out, Done) and out.position.steps == target
+    closed = execute(ops, typed("@CLOSE"))
+    assert isinstance(closed, Done)  # closes on the 20 mm object between the fingers
+    assert closed.position.grip_mm == pytest.approx(20, abs=0.1)
+    assert profile.grip.min_mm < closed.position.grip_mm
+
+
+def test_the_commands_that_do_not_move(ops, server, wire):
+    server.arm.counters = (5, 6, 7, 8, 9, 10)
+    assert execute(ops, typed("read")).position.steps == (5, 6, 7, 8, 9, 10)
+    execute(ops, typed("@QWRITE 1,3841,0,0,0,0,0,0"))
+    dump = execute(ops, typed("@QDUMP"))
+    assert [r.words() for r in dump.program] == [(1, 3841, 0, 0, 0, 0, 0, 0)]
+    execute(ops, typed("@DELAY 2"))
+    assert server.arm.char_delay == 2 and ops.char_delay_ms == 2
+    execute(ops, typed("@SET"))
+    assert server.arm.pendant_mode
+    reset = execute(ops, typed("@RESET"))
+    assert server.arm.counters == (0,) * 6 and reset.position.steps == (0,) * 6
+    execute(ops, typed("@ARM #"))
+    assert server.arm.symbol == "#" and ops.symbol == "#"
+    assert execute(ops, typed("#READ")).position.steps == (0,) * 6
+    assert wire.sent()[-2:] == [b"@ARM #\r", b"#READ\r"]
+
+
+def test_a_refused_status_is_an_error_with_the_digit(ops, server):
+    # a @QWRITE with a gap in the step numbers: the arm answers 2
+    with pytest.raises(ArmStatusError) as info:
+        execute(ops, typed("@QWRITE 5,3841,0,0,0,0,0,0"))
+    assert info.value.status == 2 and server.arm.memory == []

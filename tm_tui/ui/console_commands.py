@@ -1,0 +1,203 @@
+"""Hand-typed commands: what the serial console runs on the controller's lane. No Textual.
+
+``execute(ops, command)`` carries out one parsed command line through ``ArmOperations``, so it
+gets the same timeouts and bookkeeping as the rest of the app (the symbol after @ARM, the
+character delay after @DELAY). Commands that move the arm are checked like any other move, from
+counters read first:
+
+- @STEP: the target is the counters read plus the typed relative counts (the ops' safety hook);
+- @RUN: every stored step, from where the arm stands (``ArmOperations.run_stored``);
+- @CLOSE: a full close (``ArmOperations.close_gripper``).
+
+A refused move comes back as ``Blocked`` (nothing was sent). If the user confirms an override,
+``execute_override`` sends the exact line, but only if the check still fails the same way from
+where the arm stands now (for @STEP: from the very same counters, since the move is relative);
+otherwise it raises ``StaleCheckError`` and the user checks again.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+from tm_tui.core.errors import CollisionError, JointLimitError, StepRangeError, TmTuiError
+from tm_tui.protocol import commands as cmd
+from tm_tui.protocol.commands import CommandLine, QWriteRecord
+from tm_tui.protocol.errors import CommandError, ProgramMemoryError
+from tm_tui.protocol.operations import STATUS_BYTES, ArmOperations, ArmPosition
+
+SAFETY_ERRORS = (CollisionError, JointLimitError, StepRangeError)
+
+
+class StaleCheckError(TmTuiError):
+    """The arm (or its program) changed between the refused check and the override."""
+
+
+@dataclass(frozen=True)
+class Done:
+    """A command carried out; ``position`` is where the arm is afterwards, when known."""
+
+    command: CommandLine
+    position: ArmPosition | None = None
+    program: tuple[QWriteRecord, ...] | None = None  # what @QDUMP read
+    overridden: bool = False
+
+
+@dataclass(frozen=True)
+class Blocked:
+    """A move the safety check refused; nothing was sent."""
+
+    command: CommandLine
+    reason: str  # the check's words
+    kind: str  # "collision" or "limit"
+    move: str  # which move: "the move", "stored step 3", "closing the gripper"
+    start: tuple[int, ...] | None = None  # the counters it was checked from (@STEP)
+    target: tuple[int, ...] | None = None  # where a @STEP would end
+    overridable: bool = True  # False: a counter would overflow; no confirmation helps
+
+    @property
+    def signature(self) -> tuple[str, str, str]:
+        return (self.move, self.kind, self.reason)
+
+
+def _blocked(command: CommandLine, exc: TmTuiError, move: str, **kw) -> Blocked:
+    result = getattr(exc, "result", None)
+    kind = getattr(result, "kind", "collision" if isinstance(exc, CollisionError) else "limit")
+    reason = getattr(result, "message", None) or str(exc).split("\n")[0]
+    overridable = getattr(result, "reason", "") != "step_range" and not (
+        isinstance(exc, StepRangeError) and result is None
+    )
+    return Blocked(command, reason, kind, move, overridable=overridable, **kw)
+
+
+def check_speed(ops: ArmOperations, command: CommandLine) -> None:
+    """A typed @STEP's speed must be in the profile's usable range (it is never clamped)."""
+    sm = ops.profile.speed
+    if not sm.min <= command.speed <= sm.max:
+        raise CommandError(
+            f"speed {command.speed} is outside this arm's usable range {sm.min}..{sm.max} "
+            f"(speed.min/max in the profile); nothing was sent"
+        )
+
+
+def _step_target(here: Sequence[int], rel: Sequence[int]) -> tuple[int, ...]:
+    return tuple(int(h) + int(r) for h, r in zip(here, rel, strict=True))
+
+
+def execute(ops: ArmOperations, command: CommandLine) -> Done | Blocked:
+    """Carry out one hand-typed command (blocking: call it on the lane)."""
+    if command.symbol != ops.symbol:
+        raise CommandError(
+            f"{command.text!r} is for the arm answering {command.symbol!r}, but tm-tui talks to "
+            f"the arm answering {ops.symbol!r}; choose that arm first (or type the line with "
+            f"{ops.symbol})"
+        )
+    w = command.word
+    if w == cmd.STEP:
+        check_speed(ops, command)
+        here = ops.read_position()
+        target = _step_target(here.steps, command.rel_steps)
+        try:
+            pos = ops.move_steps(target, command.speed, out=command.out, start=here.steps)
+        except SAFETY_ERRORS as exc:  # raised by the check, before any byte of the @STEP
+            return _blocked(command, exc, "the move", start=here.steps, target=target)
+        return Done(command, pos)
+    if w == cmd.RUN:
+        try:
+            return Done(command, ops.run_stored())
+        except SAFETY_ERRORS as exc:
+            return _blocked(command, exc, getattr(exc, "move", "the program"))
+    if w == cmd.CLOSE:
+        try:
+            return Done(command, ops.close_gripper().position)
+        except SAFETY_ERRORS as exc:
+            return _blocked(command, exc, getattr(exc, "move", "closing the gripper"))
+    if w == cmd.READ:
+        return Done(command, ops.read_position())
+    if w == cmd.QDUMP:
+        return Done(command, program=tuple(ops.read_program()))
+    if w == cmd.RESET:
+        ops.zero_here()
+        return Done(command, ops.position_of((0,) * 6))
+    if w == cmd.SET:
+        ops.hand_to_pendant()
+    elif w == cmd.ARM:
+        ops.set_symbol(command.new_symbol)
+    elif w == cmd.DELAY:
+        ops.set_char_delay(command.args[0])
+    elif w == cmd.QWRITE:
+        line = command.encode()
+        ops.link.transact(line, expect_lines=1, timeout=ops.timeout(line, STATUS_BYTES))
+    else:  # pragma: no cover - parse_command knows only the ten words
+        raise CommandError(f"unknown command {w}")
+    return Done(command)
+
+
+def _first_refusal(
+    ops: ArmOperations, chain: Sequence[Sequence[int]], names: Sequence[str]
+) -> tuple[str, TmTuiError] | None:
+    for i, name in enumerate(names):
+        try:
+            ops.check(tuple(chain[i]), tuple(chain[i + 1]))
+        except SAFETY_ERRORS as exc:
+            return name, exc
+    return None
+
+
+def execute_override(ops: ArmOperations, blocked: Blocked) -> Done:
+    """Send a refused move after the user confirmed it (blocking: call it on the lane).
+
+    The arm is read again first: the line goes out only if the check fails exactly as the
+    user was shown (or no longer fails); otherwise ``StaleCheckError``, and nothing is sent.
+    """
+    if not blocked.overridable:
+        raise CommandError(f"{blocked.command.text}: {blocked.reason}; this cannot be overridden")
+    c = blocked.command
+    line = c.encode()
+    here = ops.read_position()
+    if c.word == cmd.STEP:
+        if blocked.start is not None and tuple(here.steps) != tuple(blocked.start):
+            raise StaleCheckError(
+                f"the arm has moved since {c.text} was checked (counters "
+                f"{list(blocked.start)} then, {list(here.steps)} now); nothing was sent: "
+                f"send it again to check it from here"
+            )
+        target = _step_target(here.steps, c.rel_steps)
+        move_s = ops.move_seconds(here.steps, target, c.speed)
+        ops.link.transact(line, expect_lines=1, timeout=ops.timeout(line, STATUS_BYTES, move_s))
+        return Done(c, ops.position_of(target, here.inputs, here.key), overridden=True)
+    if c.word == cmd.RUN:
+        program = [r for r in ops.read_program() if r.opcode == cmd.OPCODE_MOVE]
+        if not program:
+            raise ProgramMemoryError("the arm's program memory is empty: download a program first")
+        chain = [here.steps, *(r.positions for r in program)]
+        _same_refusal(ops, blocked, chain, [f"stored step {r.step}" for r in program])
+        move_s = sum(
+            ops.move_seconds(chain[i], chain[i + 1], r.speed) for i, r in enumerate(program)
+        )
+        ops.link.transact(line, expect_lines=1, timeout=ops.timeout(line, STATUS_BYTES, move_s))
+        return Done(c, ops.position_of(chain[-1], here.inputs), overridden=True)
+    if c.word == cmd.CLOSE:
+        closed = list(here.steps)
+        closed[5] = min(closed[5], closed[2])  # as close_gripper checks it: a full close
+        _same_refusal(ops, blocked, [here.steps, closed], ["closing the gripper"])
+        move_s = ops.move_seconds(here.steps, closed, ops.profile.speed.default)
+        timeout = ops.timeout(line, STATUS_BYTES, move_s)
+        ops.link.transact(line, expect_lines=1, timeout=timeout, ok=(0, 1))
+        return Done(c, ops.read_position(), overridden=True)
+    raise CommandError(f"{c.text} does not move the arm: there is nothing to override")
+
+
+def _same_refusal(
+    ops: ArmOperations, blocked: Blocked, chain: Sequence[Sequence[int]], names: Sequence[str]
+) -> None:
+    refusal = _first_refusal(ops, chain, names)
+    if refusal is None:
+        return  # safe from here now: the override is not even needed
+    now = _blocked(blocked.command, refusal[1], refusal[0])
+    if now.signature != blocked.signature:
+        raise StaleCheckError(
+            f"the arm or its program has changed since {blocked.command.text} was checked: "
+            f"now {now.move} is refused ({now.reason}); nothing was sent: send it again to "
+            f"check it from here"
+        )
