@@ -212,12 +212,12 @@ class ArmController:
                 self.symbol = ops.symbol  # a job may have changed it (@ARM)
                 from tm_tui.protocol.errors import LinkError
 
+                if failed is not None:  # first: the console says why before the header does
+                    self._post(lambda: failed(exc))
                 if isinstance(exc, LinkError):
                     self._state(ArmState.ERROR, _why(exc))
                 elif moving:
                     self._state(ArmState.IDLE, "")
-                if failed is not None:
-                    self._post(lambda: failed(exc))
                 return
             self.symbol = ops.symbol
             if moving:
