@@ -217,7 +217,8 @@ class Decoder:
 
     def _read_text(self, reply: ReadReply) -> str:
         text = describe_joints(self.profile, reply.counters)
-        text += f"; inputs {reply.inputs:08b}"
+        if reply.inputs:
+            text += f"; inputs {reply.inputs:08b}"
         if reply.key:
             text += f", last pendant key {reply.key}"
         return text
