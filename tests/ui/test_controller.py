@@ -57,8 +57,9 @@ def test_console_jobs_wait_their_turn_behind_moves(virtual):
     ctl.implement((30, 20, -40, 0, 0), 0)
     out = run_and_wait(ctl, lambda ops: ops.read_position())
     sent = wire.sent()
-    # implement: read, read, @STEP, read back; then the console's read, after all of it
-    assert [x[:5] for x in sent] == [b"@READ", b"@READ", b"@STEP", b"@READ", b"@READ"]
+    # the move's reads and its @STEP, then the console's read, after all of it
+    assert sent[-2].startswith(b"@STEP") and sent[-1] == b"@READ\r"
+    assert all(x == b"@READ\r" for x in sent[:-2])
     assert out["done"].steps == ctl.server.arm.counters  # the read saw the move finished
 
 

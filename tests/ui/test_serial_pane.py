@@ -301,6 +301,12 @@ async def test_completion_history_views_find_and_help():
         assert pane.console[pane.console.index_of(view.cursor)].data == b"@QDUMP\r"
         await pilot.press("ctrl+f")
         assert inp.has_focus and not pane.find_input.display
+        await pilot.press("ctrl+f", "escape")  # Esc stops the arm and closes the find bar
+        assert inp.has_focus and not pane.find_input.display
+        assert "STOPPED" in app.session.message.text
+        inp.value = "@QWRI"
+        await pilot.press("escape")  # ... or drops a half-typed line
+        assert inp.value == ""
         await pilot.press("f1")
         assert isinstance(app.screen, HelpScreen)
         rows = {what for _, section in app.screen.rows() for _, what in section}

@@ -137,8 +137,8 @@ def _first_refusal(
     ops: ArmOperations, chain: Sequence[Sequence[int]], names: Sequence[str]
 ) -> tuple[str, TmTuiError] | None:
     for i, name in enumerate(names):
-        try:
-            ops.check(tuple(chain[i]), tuple(chain[i + 1]))
+        try:  # the first move starts where the arm stands; later ones at planned steps
+            ops.check(tuple(chain[i]), tuple(chain[i + 1]), from_actual=i == 0)
         except SAFETY_ERRORS as exc:
             return name, exc
     return None

@@ -14,6 +14,7 @@ and ``set_symbol`` picks the arm on a daisy chain.
 
 from __future__ import annotations
 
+import logging
 import threading
 from collections import deque
 from collections.abc import Callable, Sequence
@@ -27,6 +28,7 @@ if TYPE_CHECKING:
     from tm_tui.protocol.operations import ArmOperations
 
 Job = Callable[[], None]
+log = logging.getLogger(__name__)
 CLOSE_WAIT_S = 5.0  # how long a disconnect waits for the old port to close (it never blocks the UI)
 
 
@@ -35,29 +37,34 @@ def _thread_spawn(fn: Job) -> None:
 
 
 class ArmLane:
-    """Runs jobs one at a time on a worker; a keyed job replaces a waiting one with its key."""
+    """Runs jobs one at a time on a worker. A keyed job replaces a waiting one with its key;
+    ``cancel`` drops the waiting jobs that would move the arm (reads and connecting stay)."""
 
     def __init__(self, spawn: Callable[[Job], None] = _thread_spawn):
         self._spawn = spawn
         self._lock = threading.Lock()
-        self._jobs: deque[tuple[str | None, Job]] = deque()
+        self._jobs: deque[tuple[str | None, Job, bool]] = deque()
         self._running = False
         self.idle = threading.Event()
         self.idle.set()
 
-    def submit(self, job: Job, key: str | None = None) -> None:
+    def submit(self, job: Job, key: str | None = None, *, motion: bool = False) -> None:
         with self._lock:
-            for i, (k, _) in enumerate(self._jobs):
+            for i, (k, _, m) in enumerate(self._jobs):
                 if key is not None and k == key:
-                    self._jobs[i] = (key, job)  # coalesce: the newest wins, in the old one's place
+                    self._jobs[i] = (key, job, m)  # coalesce: the newest, in the old one's place
                     break
             else:
-                self._jobs.append((key, job))
+                self._jobs.append((key, job, motion))
             start = not self._running
             self._running = True
             self.idle.clear()
         if start:
             self._spawn(self._drain)
+
+    def waiting(self, key: str) -> bool:
+        with self._lock:
+            return any(k == key for k, _, _ in self._jobs)
 
     def _drain(self) -> None:
         while True:
@@ -66,15 +73,27 @@ class ArmLane:
                     self._running = False
                     self.idle.set()
                     return
-                _, job = self._jobs.popleft()
-            job()
+                _, job, _ = self._jobs.popleft()
+            try:
+                job()
+            except Exception:  # a job reports its own errors; this only keeps the lane alive
+                log.exception("an arm job failed")
 
-    def cancel(self) -> int:
+    def clear(self) -> int:
         """Drop every waiting job (the one running finishes); returns how many were dropped."""
         with self._lock:
             n = len(self._jobs)
             self._jobs.clear()
             return n
+
+    def cancel(self) -> int:
+        """Drop every waiting job that moves the arm (the one running finishes); returns how
+        many were dropped."""
+        with self._lock:
+            keep = deque(j for j in self._jobs if not j[2])
+            dropped = len(self._jobs) - len(keep)
+            self._jobs = keep
+            return dropped
 
     @property
     def busy(self) -> bool:
@@ -91,7 +110,13 @@ class ArmStats:
 
 
 class ArmController:
-    """Connects to the arm and runs the session's requests on it, one command at a time."""
+    """Connects to the arm and runs the session's requests on it, one command at a time.
+
+    Other panes use the same lane: ``submit(fn)`` runs ``fn(ops)`` (an ``ArmOperations``) on
+    the worker, after whatever is already queued; ``link`` is the open ``Link`` (add a listener
+    to see the bytes); ``cancel`` is the event Esc sets, which ``run_sequence`` looks at
+    between moves.
+    """
 
     def __init__(
         self,
@@ -102,6 +127,7 @@ class ArmController:
         spawn: Callable[[Job], None] = _thread_spawn,
         post: Callable[[Job], None] = lambda fn: fn(),
         speedup: float = 1.0,
+        line_rate: bool = True,
     ):
         self.session = session
         self.profile = session.profile
@@ -110,13 +136,14 @@ class ArmController:
         self.line: LineSettings | None = None  # data bits, parity, stop bits (None: 8N1)
         self.symbol = self.profile.serial.command_symbol  # which arm on a daisy chain
         self.speedup = speedup
-        self._post = post
+        self.line_rate = line_rate  # the virtual arm answers at the baud rate, like a real one
+        self._post_ui = post
         self.lane = ArmLane(spawn)
         self.server = None  # the virtual arm, when no port was given
         self.link = None
         self.ops = None
         self.stats = ArmStats()
-        self._stop = threading.Event()
+        self.cancel = threading.Event()
         self._closed = False
         self.kind = "port" if port else "virtual"
         self._listeners: list[Listener] = []
@@ -129,34 +156,60 @@ class ArmController:
         self.lane.submit(self._connect_job)
 
     def move(self, q_deg: Sequence[float], grip_mm: float) -> None:
+        """A live-link move: replaces a move still waiting, so the arm ends at the newest."""
         q = tuple(float(v) for v in q_deg)
-        self.lane.submit(lambda: self._move_job(q, float(grip_mm), read_first=False), key="move")
+        g = float(grip_mm)
+        if self.lane.waiting("move"):
+            self.stats.coalesced += 1
+        self.lane.submit(lambda: self._move_job(q, g, read_first=False), key="move", motion=True)
 
     def implement(self, q_deg: Sequence[float], grip_mm: float) -> None:
+        """The report's Implement Current Position: read the arm, check the path, move."""
         q = tuple(float(v) for v in q_deg)
-        self.lane.submit(lambda: self._move_job(q, float(grip_mm), read_first=True))
+        self.lane.submit(lambda: self._move_job(q, float(grip_mm), read_first=True), motion=True)
 
     def read(self, adopt: bool = False) -> None:
         self.lane.submit(lambda: self._read_job(adopt))
 
+    def submit(self, fn: Callable[[object], None], *, motion: bool = True) -> None:
+        """Run ``fn(ops)`` on the arm lane (nothing else talks to the port meanwhile).
+        ``motion`` jobs are the ones Esc drops while they wait."""
+
+        def job() -> None:
+            if self.ops is not None:
+                fn(self.ops)
+
+        self.lane.submit(job, motion=motion)
+
+    def run_sequence(
+        self,
+        waypoints: Sequence,
+        speed: int | None = None,
+        progress: Callable[[int, int], None] | None = None,
+        done: Callable[[object], None] | None = None,
+    ) -> None:
+        """Home, then each waypoint (checked as a whole first); Esc ends it between moves.
+        ``progress(done, total)`` and ``done(result or exception)`` run on the UI thread."""
+        wps = list(waypoints)
+        self.cancel.clear()
+        self.lane.submit(lambda: self._sequence_job(wps, speed, progress, done), motion=True)
+
     def stop(self) -> None:
-        """Drop waiting moves and stop any running sequence between steps."""
-        dropped = self.lane.cancel()
-        self._stop.set()
-        if self.ops is not None and hasattr(self.ops, "stop"):
-            self.ops.stop()
-        self.stats.coalesced += dropped
-        # a fresh read after the current move shows where the arm came to rest
+        """Esc: drop waiting moves, end a sequence before its next move. A @STEP under way
+        cannot be recalled from the host (the pendant's STOP key can); it finishes."""
+        self.stats.coalesced += self.lane.cancel()
+        self.cancel.set()
         if self.ops is not None and not self._closed:
-            self.lane.submit(self._after_stop_job)
+            self.lane.submit(lambda: self._read_job(False))  # show where it came to rest
 
     def close(self) -> None:
         """Close the port and the virtual arm (never waits for the worker)."""
         if self._closed:
             return
         self._closed = True
-        self.lane.cancel()
-        self._stop.set()
+        with self.lane._lock:
+            self.lane._jobs.clear()
+        self.cancel.set()
         link, server = self.link, self.server
         self.link = self.ops = self.server = None
         for thing in (link, server):
@@ -201,10 +254,9 @@ class ArmController:
 
                 exc = LinkError("no arm connected: choose a port and connect first")
                 if failed is not None:
-                    self._post(lambda: failed(exc))
+                    self._post(lambda e=exc: failed(e))  # exc is unbound after except
                 return
             if moving:
-                self._stop.clear()
                 self._state(ArmState.MOVING)
             try:
                 result = job(ops)
@@ -213,7 +265,7 @@ class ArmController:
                 from tm_tui.protocol.errors import LinkError
 
                 if failed is not None:  # first: the console says why before the header does
-                    self._post(lambda: failed(exc))
+                    self._post(lambda e=exc: failed(e))  # exc is unbound after except
                 if isinstance(exc, LinkError):
                     self._state(ArmState.ERROR, _why(exc))
                 elif moving:
@@ -226,14 +278,14 @@ class ArmController:
             if done is not None:
                 self._post(lambda: done(result))
 
-        self.lane.submit(lane_job)
+        self.lane.submit(lane_job, motion=moving)  # Esc drops a waiting move
 
     def disconnect(self, message: str | None = "disconnected") -> None:
         """Close the port now: waiting jobs are dropped and a command in flight ends at once
         (with ``LinkDisconnectedError``). The virtual arm keeps running, so a reconnect finds
         its counters and program where they were. Never blocks the UI thread. ``message``
         (None: say nothing) is what the header shows once the port is closed."""
-        self.lane.cancel()
+        self.lane.clear()
         link = self.link
         if link is not None:
             # Link.close waits for the transaction in flight to notice; not on the UI thread.
@@ -292,6 +344,10 @@ class ArmController:
 
     # --- jobs (on the worker) ------------------------------------------------------------------
 
+    def _post(self, fn: Job) -> None:
+        if not self._closed:  # after close nobody is listening
+            self._post_ui(fn)
+
     def _tell(self, connection: Connection) -> None:
         self._post(lambda: self.session.set_connection(connection))
 
@@ -301,20 +357,27 @@ class ArmController:
     def _say(self, text: str, level: str = "info") -> None:
         self._post(lambda: self.session.say(text, level))
 
+    def _actual(self, pos) -> None:
+        q, g = tuple(pos.q_deg), float(pos.grip_mm)
+        self._post(lambda: self.session.set_actual(q, g))
+
     def _connect_job(self) -> None:
         device = self.port
         try:
-            from functools import partial
-
-            from tm_tui.core.safety import check_move
             from tm_tui.protocol.link import LineSettings, Link
-            from tm_tui.protocol.operations import ArmOperations
+            from tm_tui.protocol.operations import ArmOperations, Timing
 
             if device is None:
                 if self.server is None or not self.server.alive:
                     from tm_tui.emulator import start_virtual_arm
 
-                    self.server = start_virtual_arm(self.profile, speedup=self.speedup)
+                    self.server = start_virtual_arm(
+                        self.profile,
+                        speedup=self.speedup,
+                        line_rate=self.line_rate,
+                        baud=self.baud,
+                    )
+                self.server.baud = self.baud  # it paces its replies at the rate connected with
                 device = self.server.port
             line = self.line or LineSettings(self.baud)
             self.link = Link.open(
@@ -327,35 +390,39 @@ class ArmController:
             )
             for fn in self._listeners:
                 self.link.add_listener(fn)
-            # every move is checked from the counters read first (core.safety)
+            # every move is checked from the counters read first (core.safety, the default)
             self.ops = ArmOperations(
-                self.link, self.profile, check=partial(check_move, self.profile)
+                self.link,
+                self.profile,
+                timing=Timing(time_scale=1.0 / self.speedup),
+                on_warning=lambda text: self._say(text, "warning"),
             )
             self.ops.symbol = self.symbol
-            q_deg, grip = self._read_pose()
+            self.stats.reads += 1
+            pos = self.ops.read_position()
         except Exception as exc:  # a port that will not open: say why, stay disconnected
-            self._tell(Connection(self.kind, self.port or "", ArmState.ERROR, _why(exc)))
-            self._drop_link()
+            why = _why(exc)
+            self._tell(Connection(self.kind, self.port or "", ArmState.ERROR, why))
+            self._say(f"no arm: {why}", "error")
+            self._drop_link()  # a later reconnect may still succeed
             return
         self._tell(Connection(self.kind, device, ArmState.IDLE, "connected"))
-        self._post(lambda: self.session.set_actual(q_deg, grip))
-
-    def _read_pose(self) -> tuple[tuple[float, ...], float]:
-        self.stats.reads += 1
-        pos = self.ops.read_position()
-        return tuple(pos.q_deg), float(pos.grip_mm)
+        self._actual(pos)
 
     def _read_job(self, adopt: bool) -> None:
         if self.ops is None:
             return
         try:
-            q_deg, grip = self._read_pose()
+            self.stats.reads += 1
+            pos = self.ops.read_position()
         except Exception as exc:
             self._state(ArmState.ERROR, _why(exc))
+            self._say(f"could not read the arm: {_why(exc)}", "error")
             return
+        q, g = tuple(pos.q_deg), float(pos.grip_mm)
 
         def deliver() -> None:
-            self.session.set_actual(q_deg, grip)
+            self.session.set_actual(q, g)
             if adopt:
                 self.session.adopt_actual()
 
@@ -364,29 +431,48 @@ class ArmController:
     def _move_job(self, q_deg: tuple[float, ...], grip: float, *, read_first: bool) -> None:
         if self.ops is None:
             return
-        self._stop.clear()
         self._state(ArmState.MOVING)
         try:
             if read_first:
-                # the report's Implement Current Position: where is the arm really?
-                start_q, start_grip = self._read_pose()
-                self._post(lambda: self.session.set_actual(start_q, start_grip))
-            self.ops.move_to(q_deg, grip, self.session.speed)
+                # Implement: show where the arm really is before it moves
+                self.stats.reads += 1
+                self._actual(self.ops.read_position())
+            # move_to reads the counters, checks the path from there (core.safety) and only
+            # then sends one @STEP; a refused move sends nothing
+            pos = self.ops.move_to(q_deg, grip, self.session.speed)
             self.stats.moves += 1
-            q_now, grip_now = self._read_pose()
         except Exception as exc:
-            self._state(ArmState.ERROR, _why(exc))
-            self._say(f"the move was not made: {_why(exc)}", "error")
+            why = _why(exc)
+            refused = getattr(exc, "move", None) is not None
+            self._state(ArmState.IDLE if refused else ArmState.ERROR, "" if refused else why)
+            self._say(f"{'refused' if refused else 'the move failed'}: {why}", "error")
             return
-        self._post(lambda: self.session.set_actual(q_now, grip_now))
+        self._actual(pos)
         self._state(ArmState.IDLE, "")
 
-    def _after_stop_job(self) -> None:
-        self._stop.clear()
-        self._read_job(adopt=False)
-        self._state(ArmState.IDLE, "stopped")
+    def _sequence_job(self, wps, speed, progress, done) -> None:
+        if self.ops is None:
+            return
+        self._state(ArmState.MOVING)
+
+        def step(i: int, n: int) -> None:
+            if progress is not None:
+                self._post(lambda: progress(i, n))
+
+        try:
+            result = self.ops.run_sequence(wps, speed, progress=step, cancel=self.cancel)
+        except Exception as exc:
+            err = exc
+            self._state(ArmState.ERROR, _why(err))
+            self._say(f"the sequence stopped: {_why(err)}", "error")
+            if done is not None:
+                self._post(lambda: done(err))
+            return
+        self._actual(result.position)
+        self._state(ArmState.IDLE, "stopped" if result.cancelled else "")
+        if done is not None:
+            self._post(lambda: done(result))
 
 
 def _why(exc: BaseException) -> str:
-    text = str(exc) or type(exc).__name__
-    return text
+    return str(exc) or type(exc).__name__

@@ -236,6 +236,22 @@ class SerialPane(Vertical, can_focus=True):
         self._hook()
         self._show_status()
         self._show_info()
+        self.call_after_refresh(self._claim_focus)
+
+    def _claim_focus(self) -> None:
+        # the app mounts hidden panes after its first frame: when the tab was chosen before
+        # that (F5 at start-up), nothing has the focus yet, so the command line takes it
+        if self.app.focused is None and self.region.width > 0:
+            self.command_input.focus()
+
+    def cancel_edit(self) -> None:
+        """Esc (besides stopping the arm): close the find bar, or clear a half-typed line."""
+        if self.find_input.display:
+            self.find_input.display = False
+            self.view.set_search("")
+            self.command_input.focus()
+        elif self.command_input.value:
+            self.command_input.value = ""
 
     def on_unmount(self) -> None:
         self._unsubscribe()
