@@ -260,7 +260,9 @@ async def test_ten_thousand_lines_scroll_back_and_arrive_coalesced():
         view.focus()
         await pilot.press("home")  # to the oldest line: all 10,000 are there
         assert view.scroll_y == 0 and "@STEP 240,0,0," in view.render_line(0).text
-        assert "line 1: " in str(pane.query_one("#serial-info").render())
+        assert "line 1, 12:00:00.000 → @STEP 240,0,0" in str(
+            pane.query_one("#serial-info").render()
+        )
         pane._on_wire(RX, b"1\r", NOON + 6000)  # a new line does not pull the view away
         await until(pilot, lambda: len(pane.console) == 10_001)
         assert view.scroll_y == 0 and not view.follow

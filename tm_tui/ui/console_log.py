@@ -296,14 +296,14 @@ class ConsoleLog:
         arrow = (ASCII_ARROWS if ascii else ARROWS)[entry.kind]
         if entry.kind == NOTE:
             text = entry.note_text
-            return clock(entry.ts), arrow, text if not ascii else _ascii(text), ""
+            return clock(entry.ts), arrow, text if not ascii else to_ascii(text), ""
         cut = "" if entry.complete else " (no CR)"
         if mode == HEX:
             return clock(entry.ts), arrow, hexdump(entry.data) + cut, ""
         if mode == RAW:
             return clock(entry.ts), arrow, printable(entry.data) + cut, ""
         body = printable(entry.data, show_cr=False) + cut
-        meaning = entry.meaning if not ascii else _ascii(entry.meaning)
+        meaning = entry.meaning if not ascii else to_ascii(entry.meaning)
         return clock(entry.ts), arrow, body, meaning
 
     def text(self, entry: ConsoleEntry, mode: str = DECODED, *, ascii: bool = False) -> str:
@@ -384,5 +384,6 @@ def _lines(data: bytes) -> list[bytes]:
     return out
 
 
-def _ascii(text: str) -> str:
+def to_ascii(text: str) -> str:
+    """Text for a plain ASCII terminal (--ascii): degrees spelt out, anything else as ?."""
     return text.replace("°", " deg").encode("ascii", "replace").decode("ascii")

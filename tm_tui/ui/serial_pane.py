@@ -40,6 +40,7 @@ from tm_tui.ui.console_log import (
     WARNING,
     ConsoleLog,
     Inbox,
+    to_ascii,
 )
 from tm_tui.ui.console_view import ConsoleView
 from tm_tui.ui.serial_dialogs import (
@@ -247,9 +248,7 @@ class SerialPane(Vertical, can_focus=True):
     def cancel_edit(self) -> None:
         """Esc (besides stopping the arm): close the find bar, or clear a half-typed line."""
         if self.find_input.display:
-            self.find_input.display = False
-            self.view.set_search("")
-            self.command_input.focus()
+            self._close_find()
         elif self.command_input.value:
             self.command_input.value = ""
 
@@ -396,10 +395,13 @@ class SerialPane(Vertical, can_focus=True):
         if entry is None:
             info.update(Text(self._usage(value), "dim"))
             return
-        text = Text(f"line {entry.seq + 1}: ", "dim")
-        text.append(console.text(entry, view.mode, ascii=self.ascii).strip())
-        if view.mode != DECODED and entry.meaning:
-            text.append(f"  = {entry.meaning}", "italic")
+        t, arrow, body, meaning = console.columns(entry, view.mode, ascii=self.ascii)
+        text = Text()
+        text.append(f"line {entry.seq + 1}, {t} ", "dim")
+        text.append(f"{arrow} {body}", "bold")
+        meaning = to_ascii(entry.meaning) if self.ascii else entry.meaning
+        if meaning:  # the meaning in full, in every view
+            text.append(f"  {meaning}", "italic")
         info.update(text)
 
     def _usage(self, value: str) -> str:
@@ -591,12 +593,17 @@ class SerialPane(Vertical, can_focus=True):
     def action_find(self) -> None:
         find = self.find_input
         if find.display and find.has_focus:
-            find.display = False
-            self.view.set_search("")
-            self.command_input.focus()
+            self._close_find()
             return
         find.display = True
         find.focus()
+
+    def _close_find(self) -> None:
+        """Back to typing, the log following its newest line again."""
+        self.find_input.display = False
+        self.view.set_search("")
+        self.view.follow_end()
+        self.command_input.focus()
 
     def _find(self, *, backwards: bool, from_end: bool = False) -> None:
         query = self.find_input.value
