@@ -237,9 +237,6 @@ async def test_ten_thousand_lines_scroll_back_and_arrive_coalesced():
     async with app.run_test(size=(80, 24)) as pilot:
         await pilot.press("f5")
         pane = app.query_one(SerialPane)
-        wakes = []
-        real = pane.on_serial_pane_wake
-        pane.on_serial_pane_wake = lambda m: (wakes.append(1), real(m))
 
         def link_thread():  # what the link's listener does, from the link's thread
             for i in range(5000):
@@ -250,7 +247,7 @@ async def test_ten_thousand_lines_scroll_back_and_arrive_coalesced():
         t.start()
         t.join()
         await until(pilot, lambda: len(pane.console) == 10_000, what="10,000 lines")
-        assert len(wakes) < 100  # coalesced: far fewer hops to the UI than lines
+        assert 0 < pane.wakes < 100  # coalesced: far fewer hops to the UI than lines
         await pilot.pause()
         view = pane.view
         assert view.follow and view.scroll_y == view.max_scroll_y

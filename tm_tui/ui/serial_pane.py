@@ -187,7 +187,7 @@ class SerialPane(Vertical, can_focus=True):
         self.history = History()
         self._hooked = None  # the controller we listen to
         self._last_drain = 0.0
-        self._draining = False
+        self.wakes = 0  # hops from the link's thread to the UI (one per batch, not per line)
         self._last_connection = None
         self._completion: list[str] = []
         self._completion_index = 0
@@ -288,6 +288,7 @@ class SerialPane(Vertical, can_focus=True):
             self.post_message(self.Wake())
 
     def on_serial_pane_wake(self, message: Wake) -> None:
+        self.wakes += 1
         wait = self._last_drain + DRAIN_S - time.monotonic()
         if wait > 0:
             self.set_timer(wait, self.drain)
