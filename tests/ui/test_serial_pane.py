@@ -3,6 +3,7 @@ hand with its decoded reply, a refused @STEP and its confirmed override, a busy 
 mid-command with the UI still answering, the log file, 10,000 lines of scrollback, keys; and
 snapshots at 80x24 and 120x40."""
 
+import os
 import threading
 import time
 
@@ -10,11 +11,16 @@ import pytest
 
 from tm_tui.core.steps import steps_from_joints
 from tm_tui.emulator import start_virtual_arm
-from tm_tui.protocol.link import Link
+from tm_tui.protocol.link import LineSettings, Link
 from tm_tui.ui.app import TmTuiApp
 from tm_tui.ui.console_log import HEX, NOTE, OVERRIDE, RAW, RX, TX
 from tm_tui.ui.help import HelpScreen
-from tm_tui.ui.serial_dialogs import ConfirmOverrideScreen, PortPickerScreen, PromptScreen
+from tm_tui.ui.serial_dialogs import (
+    ConfirmOverrideScreen,
+    PortChoice,
+    PortPickerScreen,
+    PromptScreen,
+)
 from tm_tui.ui.serial_pane import SerialPane
 from tm_tui.ui.session import ArmState
 
@@ -367,3 +373,32 @@ def test_snapshot(snap_compare, size):
         await pilot.pause()
 
     assert snap_compare(app, terminal_size=size, run_before=setup)
+
+
+async def test_ascii_mode_draws_the_log_in_plain_ascii():
+    app = TmTuiApp(connect=False, ascii=True)
+    async with app.run_test(size=(80, 24)) as pilot:
+        await pilot.press("f5")
+        pane = app.query_one(SerialPane)
+        fill(pane)
+        await pilot.pause()
+        view = pane.view
+        view.scroll_to(y=0, animate=False, immediate=True)
+        rows = [view.render_line(y).text for y in range(view.scrollable_content_region.height)]
+        assert any("-> @READ" in r for r in rows) and any("10.0 deg" in r for r in rows)
+        status = str(pane.query_one("#serial-status").render())
+        info = str(pane.query_one("#serial-info").render())
+        assert all(ord(ch) < 128 for ch in "".join(rows) + status + info)
+
+
+@pytest.mark.skipif(os.geteuid() == 0, reason="root may open any device")
+async def test_a_port_one_may_not_open_says_what_to_do():
+    app = TmTuiApp(speedup=SPEEDUP)
+    with start_virtual_arm(speedup=SPEEDUP) as other:
+        os.chmod(other.port, 0)
+        async with app.run_test(size=(80, 24)) as pilot:
+            pane = await open_serial(pilot, app)
+            pane.connect_to(PortChoice(other.port, LineSettings()))
+            await until(pilot, lambda: app.session.connection.state is ArmState.ERROR)
+            assert "no permission to open" in lines(pane, NOTE)[-1].note_text
+            assert "dialout" in lines(pane, NOTE)[-1].note_text

@@ -378,7 +378,7 @@ class SerialPane(Vertical, can_focus=True):
         n = len(self.console) if self.console else 0
         t.append(f"{n:,} lines", "dim")
         if self.view is not None and not self.view.follow:
-            t.append(" (scrolled back; End follows)", "yellow")
+            t.append(" (scrolled back: PgDn to the end follows)", "yellow")
         self.query_one("#serial-status", Static).update(t)
 
     def _show_info(self) -> None:
