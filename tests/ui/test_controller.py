@@ -2,6 +2,8 @@
 console jobs on the same lane, listeners, disconnect mid-command, reconnect, busy and missing
 ports, the arm on a daisy chain."""
 
+import threading
+
 import pytest
 
 from tm_tui.core.errors import CollisionError
@@ -84,13 +86,16 @@ def test_disconnect_mid_command_ends_it_at_once_and_reconnect_finds_the_arm():
     )
     wait_for(lambda: ctl.server.arm.moving, what="the move to start")
     assert session.connection.state is ArmState.MOVING
+    answered = threading.Event()  # the arm answers the @STEP when its move ends, to nobody
+    ctl.server.on_event = lambda kind, data: answered.set() if kind == "tx" else None
     ctl.disconnect()
     wait_for(lambda: "err" in out, timeout=1.0, what="the command to end")  # not after 1.5 s
     assert isinstance(out["err"], LinkDisconnectedError)
     wait_for(lambda: session.connection.state is ArmState.OFFLINE, timeout=1.0)
     assert session.connection.message == "disconnected" and not ctl.connected
     assert ctl.server.alive  # the virtual arm is still switched on, finishing its move
-    wait_for(lambda: not ctl.server.arm.moving, what="the move to end")  # it answers nobody till
+    # till its move ends it answers nobody; reconnecting then would race its late "1"
+    assert answered.wait(5)
     ctl.reconnect(None)
     wait_for(lambda: session.connection.state is ArmState.IDLE, timeout=5)
     assert run_and_wait(ctl, lambda ops: ops.read_position())["done"].steps[0] == 1500
