@@ -252,9 +252,9 @@ class ArmController:
             if ops is None:
                 from tm_tui.protocol.errors import LinkError
 
-                exc = LinkError("no arm connected: choose a port and connect first")
+                err = LinkError("no arm connected: choose a port and connect first")
                 if failed is not None:
-                    self._post(lambda e=exc: failed(e))  # exc is unbound after except
+                    self._post(lambda: failed(err))
                 return
             if moving:
                 self._state(ArmState.MOVING)
@@ -273,7 +273,6 @@ class ArmController:
                 return
             self.symbol = ops.symbol
             if moving:
-                self.stats.moves += 1
                 self._state(ArmState.IDLE, "")
             if done is not None:
                 self._post(lambda: done(result))
