@@ -2,17 +2,17 @@
 
 from __future__ import annotations
 
-import threading
 from dataclasses import dataclass
 
 import pytest
 
+from tests.wire import SPEEDUP, Wire
 from tm_tui.core.arm import default_profile
 from tm_tui.emulator import start_virtual_arm
 from tm_tui.protocol.link import Link
 from tm_tui.protocol.operations import ArmOperations, Timing
 
-SPEEDUP = 400.0  # a 2000-half-step move takes 10 ms instead of 4 s
+__all__ = ["SPEEDUP", "WP", "Wire"]
 
 
 @dataclass(frozen=True)
@@ -22,29 +22,6 @@ class WP:
     q_deg: tuple[float, ...]
     grip_mm: float = 0.0
     speed: int | None = None
-
-
-class Wire:
-    """Every byte the Link sent and received, as the serial console would see it."""
-
-    def __init__(self) -> None:
-        self.events: list[tuple[str, bytes, float]] = []
-        self._lock = threading.Lock()
-
-    def __call__(self, direction: str, data: bytes, ts: float) -> None:
-        with self._lock:
-            self.events.append((direction, data, ts))
-
-    def sent(self) -> list[bytes]:
-        """Command lines sent, one per line (each write is one whole line)."""
-        return [d for k, d, _ in self.events if k == "tx"]
-
-    def received(self) -> bytes:
-        return b"".join(d for k, d, _ in self.events if k == "rx")
-
-    def clear(self) -> None:
-        with self._lock:
-            self.events.clear()
 
 
 class RecordingCheck:

@@ -3,36 +3,16 @@ safety check, a recorder of the wire, and waiting without sleeping longer than n
 
 from __future__ import annotations
 
-import threading
 import time
 from functools import partial
 
+from tests.wire import SPEEDUP, Wire
 from tm_tui.core.arm import default_profile
 from tm_tui.core.safety import check_move
 from tm_tui.core.steps import relative_steps, steps_from_joints
 from tm_tui.protocol.operations import ArmOperations, Timing
 
-SPEEDUP = 400.0  # a 2000-half-step move takes 10 ms instead of 4 s
-
-
-class Wire:
-    """Every byte a link sent and received (a link listener)."""
-
-    def __init__(self) -> None:
-        self.events: list[tuple[str, bytes, float]] = []
-        self._lock = threading.Lock()
-
-    def __call__(self, direction: str, data: bytes, ts: float) -> None:
-        with self._lock:
-            self.events.append((direction, data, ts))
-
-    def sent(self) -> list[bytes]:
-        with self._lock:
-            return [d for k, d, _ in self.events if k == "tx"]
-
-    def clear(self) -> None:
-        with self._lock:
-            self.events.clear()
+__all__ = ["SPEEDUP", "Wire", "checked_ops", "into_the_table", "wait_for"]
 
 
 def checked_ops(link, profile=None, speedup: float = SPEEDUP) -> ArmOperations:

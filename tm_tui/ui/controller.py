@@ -14,6 +14,7 @@ and ``set_symbol`` picks the arm on a daisy chain.
 
 from __future__ import annotations
 
+import contextlib
 import logging
 import threading
 from collections import deque
@@ -251,12 +252,8 @@ class ArmController:
         self.cancel.set()
         link, server = self.link, self.server
         self.link = self.ops = self.server = None
-        for thing in (link, server):
-            if thing is not None:
-                try:
-                    thing.close()
-                except Exception:
-                    pass
+        _close_quietly(link)
+        _close_quietly(server)
 
     # --- for the serial console ------------------------------------------------------------
 
@@ -374,11 +371,7 @@ class ArmController:
 
     def _drop_link(self) -> None:
         link, self.link, self.ops = self.link, None, None
-        if link is not None:
-            try:
-                link.close()
-            except Exception:
-                pass
+        _close_quietly(link)
 
     # --- jobs (on the worker) ------------------------------------------------------------------
 
@@ -559,3 +552,11 @@ def _link_fault(exc: BaseException) -> bool:
 
 def _why(exc: BaseException) -> str:
     return str(exc) or type(exc).__name__
+
+
+def _close_quietly(thing: object) -> None:
+    """Close a link or the virtual arm on the way out: a port that is already gone (unplugged)
+    has nothing left to say, and the caller is tearing down anyway."""
+    if thing is not None:
+        with contextlib.suppress(Exception):
+            thing.close()  # type: ignore[attr-defined]
