@@ -1,25 +1,13 @@
 """The headless command line: output, JSON and exit codes, run as a user would run it."""
 
 import json
-import subprocess
-import sys
 from pathlib import Path
 
 import pytest
 
+from tests.cli_helpers import tm
+
 ROOT = Path(__file__).parents[1]
-
-
-def tm(*args, ok=(0,)):
-    proc = subprocess.run(
-        [sys.executable, "-m", "tm_tui", *args],
-        capture_output=True,
-        text=True,
-        cwd=ROOT,
-        timeout=60,
-    )
-    assert proc.returncode in ok, proc.stderr + proc.stdout
-    return proc
 
 
 def test_fk_json_home():

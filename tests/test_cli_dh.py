@@ -2,13 +2,12 @@
 
 import json
 import math
-import subprocess
-import sys
 from pathlib import Path
 
 import numpy as np
 import pytest
 
+from tests.cli_helpers import tm as run_tm
 from tm_tui.core.dhexport import latex_table, markdown_table
 from tm_tui.core.presets import load_preset, preset_keys
 
@@ -16,15 +15,7 @@ ROOT = Path(__file__).parents[1]
 
 
 def tm(*args, ok=(0,)):
-    proc = subprocess.run(
-        [sys.executable, "-m", "tm_tui", "dh", *args],
-        capture_output=True,
-        text=True,
-        cwd=ROOT,
-        timeout=60,
-    )
-    assert proc.returncode in ok, proc.stderr + proc.stdout
-    return proc
+    return run_tm("dh", *args, ok=ok)
 
 
 def test_json_matrices_match_the_chain():

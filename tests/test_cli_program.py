@@ -3,7 +3,6 @@
 import csv
 import io
 import json
-import os
 import signal
 import subprocess
 import sys
@@ -12,6 +11,7 @@ from pathlib import Path
 
 import pytest
 
+from tests.cli_helpers import tm
 from tm_tui.core.arm import default_profile
 from tm_tui.core.journal import Journal
 from tm_tui.core.plan import plan_download, plan_moves
@@ -24,19 +24,6 @@ ROOT = Path(__file__).parents[1]
 PROFILE = default_profile()
 EXAMPLES = sorted((ROOT / "programs" / "waypoints").glob("*.toml"))
 PICK = ROOT / "programs" / "waypoints" / "pick_and_place.toml"
-
-
-def tm(*args, ok=(0,), env=None):
-    proc = subprocess.run(
-        [sys.executable, "-m", "tm_tui", *map(str, args)],
-        capture_output=True,
-        text=True,
-        cwd=ROOT,
-        timeout=120,
-        env=None if env is None else {**os.environ, **env},
-    )
-    assert proc.returncode in ok, f"exit {proc.returncode}\n{proc.stderr}{proc.stdout}"
-    return proc
 
 
 def write(tmp_path, *rows, name="p.toml", speed=240):
