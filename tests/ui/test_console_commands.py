@@ -146,3 +146,16 @@ def test_a_refused_status_is_an_error_with_the_digit(ops, server):
     with pytest.raises(ArmStatusError) as info:
         execute(ops, typed("@QWRITE 5,3841,0,0,0,0,0,0"))
     assert info.value.status == 2 and server.arm.memory == []
+
+
+def test_a_typed_qwrite_of_an_unsafe_step_is_blocked_then_overridden(ops, server, wire, profile):
+    # MODE+RUN on the pendant plays what is stored without tm-tui: a hand-typed step into the
+    # table is refused like the move it stores, and written only after the override
+    table = steps_from_joints(profile, (0, -35, 0, 0, 0), 0)
+    line = typed("@QWRITE " + ",".join(map(str, QWriteRecord(1, 240, table).words())))
+    out = execute(ops, line)
+    assert isinstance(out, Blocked) and out.move == "stored step 1" and "table" in out.reason
+    assert not any(x.startswith(b"@QWRITE") for x in wire.sent()) and server.arm.memory == []
+    done = execute_override(ops, out)
+    assert done.overridden and [r.positions for r in server.arm.memory] == [table]
+    assert wire.sent()[-1] == line.encode()

@@ -7,7 +7,9 @@ counters read first:
 
 - @STEP: the target is the counters read plus the typed relative counts (the ops' safety hook);
 - @RUN: every stored step, from where the arm stands (``ArmOperations.run_stored``);
-- @CLOSE: a full close (``ArmOperations.close_gripper``).
+- @CLOSE: a full close (``ArmOperations.close_gripper``);
+- @QWRITE: the stored step itself (a MOVE step's target must be in range and clear of the
+  table and the arm), since MODE+RUN on the pendant plays it with no check of ours.
 
 A refused move comes back as ``Blocked`` (nothing was sent). If the user confirms an override,
 ``execute_override`` sends the exact line, but only if the check still fails the same way from
@@ -126,6 +128,9 @@ def execute(ops: ArmOperations, command: CommandLine) -> Done | Blocked:
     elif w == cmd.DELAY:
         ops.set_char_delay(command.args[0])
     elif w == cmd.QWRITE:
+        refusal = _qwrite_refusal(ops, command)
+        if refusal is not None:
+            return _blocked(command, refusal[1], refusal[0])
         line = command.encode()
         ops.link.transact(line, expect_lines=1, timeout=ops.timeout(line, STATUS_BYTES))
     else:  # pragma: no cover - parse_command knows only the ten words
@@ -133,12 +138,26 @@ def execute(ops: ArmOperations, command: CommandLine) -> Done | Blocked:
     return Done(command)
 
 
+def _qwrite_refusal(ops: ArmOperations, command: CommandLine) -> tuple[str, TmTuiError] | None:
+    """Why a typed @QWRITE's step is unsafe to store (None: it is safe or not a MOVE step).
+    The moves between stored steps depend on the rest of memory; @RUN checks those."""
+    record = QWriteRecord.from_words(command.args)
+    if record.opcode != cmd.OPCODE_MOVE:
+        return None  # only MOVE steps are played
+    pose = tuple(record.positions)
+    return _first_refusal(ops, [pose, pose], [f"stored step {record.step}"], from_actual=False)
+
+
 def _first_refusal(
-    ops: ArmOperations, chain: Sequence[Sequence[int]], names: Sequence[str]
+    ops: ArmOperations,
+    chain: Sequence[Sequence[int]],
+    names: Sequence[str],
+    *,
+    from_actual: bool = True,
 ) -> tuple[str, TmTuiError] | None:
     for i, name in enumerate(names):
         try:  # the first move starts where the arm stands; later ones at planned steps
-            ops.check(tuple(chain[i]), tuple(chain[i + 1]), from_actual=i == 0)
+            ops.check(tuple(chain[i]), tuple(chain[i + 1]), from_actual=from_actual and i == 0)
         except SAFETY_ERRORS as exc:
             return name, exc
     return None
@@ -185,6 +204,11 @@ def execute_override(ops: ArmOperations, blocked: Blocked) -> Done:
         timeout = ops.timeout(line, STATUS_BYTES, move_s)
         ops.link.transact(line, expect_lines=1, timeout=timeout, ok=(0, 1))
         return Done(c, ops.read_position(), overridden=True)
+    if c.word == cmd.QWRITE:
+        # the check of a stored step depends only on its words and the profile: it cannot
+        # have changed since the user saw it, so the confirmed line is the checked line
+        ops.link.transact(line, expect_lines=1, timeout=ops.timeout(line, STATUS_BYTES))
+        return Done(c, here, overridden=True)
     raise CommandError(f"{c.text} does not move the arm: there is nothing to override")
 
 
