@@ -312,3 +312,16 @@ def test_only_the_first_move_of_a_sequence_starts_from_the_actual_pose(ops, chec
     assert check.from_actual == [True, False, False]
     ops.download([WP((10, 20, -30, 0, 0), 0), WP((0, 40, -60, 0, 0), 5)])
     assert check.from_actual[3:] == [False, False, False]
+
+
+def test_a_char_delay_does_not_hide_steps_left_from_an_earlier_program(server, link, profile):
+    # After @DELAY the arm pauses between reply characters: a pause is not the end of @QDUMP,
+    # or the read-back passes while MODE+RUN would play the earlier program's unchecked steps.
+    timing = Timing(margin_s=0.3, time_scale=1 / SPEEDUP, dump_idle_s=0.01, dump_quiet_s=0.01)
+    ops = ArmOperations(link, profile, timing=timing)
+    server.arm.load_memory([QWriteRecord(i, 240, (0,) * 6) for i in (1, 2)])
+    ops.set_char_delay(15)
+    report = ops.download([WP((0.0,) * 5)])
+    assert not report.ok and len(report.readback) == 2
+    assert "1 more step after yours" in report.differences[0]
+    assert [r.step for r in ops.read_program()] == [1, 2]  # the unknown-length read too

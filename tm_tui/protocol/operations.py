@@ -224,6 +224,10 @@ class ArmOperations:
         as soon as those lines and a short silence are in; otherwise after a longer silence."""
         line = cmd.encode_qdump(self.symbol)
         t = self.timing
+        # Silence means "no more" only when it is longer than the pause between two reply
+        # characters, which @DELAY stretches: else the read stops early and steps the arm will
+        # play (an earlier program's, after a download) are never seen, let alone checked.
+        gap = 2 * (self.link.wire_seconds(1) + self.char_delay_ms / 1000.0)
         with self._lock:
             if expect is None:
                 lines = self.link.transact(
@@ -232,7 +236,7 @@ class ArmOperations:
                     timeout=self.timeout(
                         line, STATUS_BYTES + self.profile.program_steps * DUMP_LINE_BYTES
                     ),
-                    then_quiet=t.dump_idle_s,
+                    then_quiet=t.dump_idle_s + gap,
                 )
             else:
                 reply = STATUS_BYTES + expect * DUMP_LINE_BYTES
@@ -241,7 +245,7 @@ class ArmOperations:
                         line,
                         expect_lines=1 + expect,
                         timeout=self.timeout(line, reply),
-                        then_quiet=t.dump_quiet_s,
+                        then_quiet=t.dump_quiet_s + gap,
                     )
                 except LinkTimeoutError as exc:
                     if not exc.received.startswith(b"1\r"):
