@@ -325,3 +325,13 @@ def test_a_char_delay_does_not_hide_steps_left_from_an_earlier_program(server, l
     assert not report.ok and len(report.readback) == 2
     assert "1 more step after yours" in report.differences[0]
     assert [r.step for r in ops.read_program()] == [1, 2]  # the unknown-length read too
+
+
+def test_run_stored_refuses_a_stored_speed_beyond_the_usable_range(server, ops, profile, wire):
+    # a step stored by hand (or by another tool) faster than the motors can follow: they skip
+    # steps, and every later check would start from counters that no longer say where it is
+    fast = profile.speed.max + 10
+    server.arm.load_memory([QWriteRecord(1, fast, steps_from_joints(profile, (10, 0, 0, 0, 0), 0))])
+    with pytest.raises(ProgramMemoryError, match=f"stored step 1 .*speed {fast}"):
+        ops.run_stored()
+    assert b"@RUN\r" not in wire.sent() and server.arm.counters == (0,) * 6

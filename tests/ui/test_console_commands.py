@@ -159,3 +159,11 @@ def test_a_typed_qwrite_of_an_unsafe_step_is_blocked_then_overridden(ops, server
     done = execute_override(ops, out)
     assert done.overridden and [r.positions for r in server.arm.memory] == [table]
     assert wire.sent()[-1] == line.encode()
+
+
+def test_a_typed_qwrite_faster_than_the_usable_range_is_refused(ops, server, wire, profile):
+    fast = profile.speed.max + 10
+    words = QWriteRecord(1, fast, (0,) * 6).words()
+    with pytest.raises(CommandError, match=f"speed {fast} is outside"):
+        execute(ops, typed("@QWRITE " + ",".join(map(str, words))))
+    assert wire.sent() == [] and server.arm.memory == []

@@ -416,6 +416,7 @@ class ArmOperations:
                 raise ProgramMemoryError(
                     "the arm's program memory is empty: download a program first"
                 )
+            check_stored_speeds(self.profile, program)
             chain = [here.steps, *(r.positions for r in program)]
             move_s = 0.0
             for i, r in enumerate(program):
@@ -476,6 +477,21 @@ class ArmOperations:
             self._status(line)
 
 
+def check_stored_speeds(profile: ArmProfile, program: Sequence[QWriteRecord]) -> None:
+    """Raise ``ProgramMemoryError`` if a stored step moves faster than the profile's usable
+    range: the motors would skip steps, and every check after it would start from counters
+    that no longer say where the arm is. A download never stores one (speeds are clamped)."""
+    sm = profile.speed
+    for r in program:
+        if not sm.min <= r.speed <= sm.max:
+            raise ProgramMemoryError(
+                f"stored step {r.step} moves at speed {r.speed}, outside this arm's usable range "
+                f"{sm.min}..{sm.max} (speed.min/max in the profile): the motors could skip steps "
+                f"and lose track of where the arm is. Nothing was sent; download the program "
+                f"again"
+            )
+
+
 def compare_programs(
     written: Sequence[QWriteRecord], readback: Sequence[QWriteRecord]
 ) -> list[str]:
@@ -516,5 +532,6 @@ __all__ = [
     "SequenceResult",
     "Timing",
     "WaypointLike",
+    "check_stored_speeds",
     "compare_programs",
 ]

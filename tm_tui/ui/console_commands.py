@@ -26,7 +26,12 @@ from tm_tui.core.errors import CollisionError, JointLimitError, StepRangeError, 
 from tm_tui.protocol import commands as cmd
 from tm_tui.protocol.commands import CommandLine, QWriteRecord
 from tm_tui.protocol.errors import CommandError, ProgramMemoryError
-from tm_tui.protocol.operations import STATUS_BYTES, ArmOperations, ArmPosition
+from tm_tui.protocol.operations import (
+    STATUS_BYTES,
+    ArmOperations,
+    ArmPosition,
+    check_stored_speeds,
+)
 
 SAFETY_ERRORS = (CollisionError, JointLimitError, StepRangeError)
 
@@ -72,12 +77,14 @@ def _blocked(command: CommandLine, exc: TmTuiError, move: str, **kw) -> Blocked:
     return Blocked(command, reason, kind, move, overridable=overridable, **kw)
 
 
-def check_speed(ops: ArmOperations, command: CommandLine) -> None:
-    """A typed @STEP's speed must be in the profile's usable range (it is never clamped)."""
+def check_speed(ops: ArmOperations, command: CommandLine, speed: int | None = None) -> None:
+    """A typed @STEP's (or @QWRITE's) speed must be in the profile's usable range (it is
+    never clamped)."""
     sm = ops.profile.speed
-    if not sm.min <= command.speed <= sm.max:
+    speed = command.speed if speed is None else speed
+    if not sm.min <= speed <= sm.max:
         raise CommandError(
-            f"speed {command.speed} is outside this arm's usable range {sm.min}..{sm.max} "
+            f"speed {speed} is outside this arm's usable range {sm.min}..{sm.max} "
             f"(speed.min/max in the profile); nothing was sent"
         )
 
@@ -144,6 +151,7 @@ def _qwrite_refusal(ops: ArmOperations, command: CommandLine) -> tuple[str, TmTu
     record = QWriteRecord.from_words(command.args)
     if record.opcode != cmd.OPCODE_MOVE:
         return None  # only MOVE steps are played
+    check_speed(ops, command, record.speed)
     pose = tuple(record.positions)
     return _first_refusal(ops, [pose, pose], [f"stored step {record.step}"], from_actual=False)
 
@@ -189,6 +197,7 @@ def execute_override(ops: ArmOperations, blocked: Blocked) -> Done:
         program = [r for r in ops.read_program() if r.opcode == cmd.OPCODE_MOVE]
         if not program:
             raise ProgramMemoryError("the arm's program memory is empty: download a program first")
+        check_stored_speeds(ops.profile, program)
         chain = [here.steps, *(r.positions for r in program)]
         _same_refusal(ops, blocked, chain, [f"stored step {r.step}" for r in program])
         move_s = sum(
