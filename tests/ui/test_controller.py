@@ -119,3 +119,30 @@ def test_busy_and_missing_ports_say_so_and_the_next_connect_works(virtual):
         assert "no serial port /dev/ttyNOPE" in session.connection.message
         out = run_and_wait(ctl, lambda ops: ops.read_position())
         assert "no arm connected" in str(out["err"])
+
+
+def test_esc_on_runs_still_waiting_tells_the_panes_waiting_for_them(virtual):
+    # Esc drops a run queued behind another job: nothing of it is sent, and whoever waits for
+    # its outcome hears so (a pane left waiting would refuse every edit as "busy" for good)
+    from dataclasses import dataclass
+
+    @dataclass(frozen=True)
+    class Way:
+        q_deg: tuple = (10.0, 30.0, -60.0, 0.0, 0.0)
+        grip_mm: float = 5.0
+        speed: int | None = None
+
+    session, ctl, wire = virtual
+    gate = threading.Event()
+    ctl.run(lambda ops: gate.wait(5))  # the lane is busy meanwhile
+    outcomes, failures = [], []
+    ctl.run_sequence([Way()], done=outcomes.append)
+    ctl.download([Way()], done=outcomes.append)
+    ctl.run_stored(done=outcomes.append)
+    ctl.run(lambda ops: ops.move_to((20, 0, 0, 0, 0), 0), failed=failures.append, moving=True)
+    wire.clear()
+    ctl.stop()
+    gate.set()
+    wait_for(lambda: len(outcomes) == 3 and failures and not ctl.lane.busy, what="every outcome")
+    assert all("nothing was sent" in str(o) for o in [*outcomes, *failures])
+    assert wire.sent() == [b"@READ\r"]  # only Esc's read of where the arm came to rest

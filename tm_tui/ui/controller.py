@@ -22,6 +22,7 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
+from tm_tui.core.errors import TmTuiError
 from tm_tui.ui.session import ArmState, Connection, Session
 
 if TYPE_CHECKING:
@@ -29,8 +30,13 @@ if TYPE_CHECKING:
     from tm_tui.protocol.operations import ArmOperations
 
 Job = Callable[[], None]
+Dropped = Callable[[str], None]  # told why a waiting job will never run
 log = logging.getLogger(__name__)
 CLOSE_WAIT_S = 5.0  # how long a disconnect waits for the old port to close (it never blocks the UI)
+
+
+class JobDroppedError(TmTuiError):
+    """A job that waited on the lane was dropped (Esc, a disconnect) before it ran."""
 
 
 def _thread_spawn(fn: Job) -> None:
@@ -39,24 +45,33 @@ def _thread_spawn(fn: Job) -> None:
 
 class ArmLane:
     """Runs jobs one at a time on a worker. A keyed job replaces a waiting one with its key;
-    ``cancel`` drops the waiting jobs that would move the arm (reads and connecting stay)."""
+    ``cancel`` drops the waiting jobs that would move the arm (reads and connecting stay);
+    a dropped job's ``on_drop(why)`` is called, so whoever waits for its outcome hears it."""
 
     def __init__(self, spawn: Callable[[Job], None] = _thread_spawn):
         self._spawn = spawn
         self._lock = threading.Lock()
-        self._jobs: deque[tuple[str | None, Job, bool]] = deque()
+        self._jobs: deque[tuple[str | None, Job, bool, Dropped | None]] = deque()
         self._running = False
         self.idle = threading.Event()
         self.idle.set()
 
-    def submit(self, job: Job, key: str | None = None, *, motion: bool = False) -> None:
+    def submit(
+        self,
+        job: Job,
+        key: str | None = None,
+        *,
+        motion: bool = False,
+        on_drop: Dropped | None = None,
+    ) -> None:
         with self._lock:
-            for i, (k, _, m) in enumerate(self._jobs):
+            for i, (k, _, m, _) in enumerate(self._jobs):
                 if key is not None and k == key:
-                    self._jobs[i] = (key, job, m)  # coalesce: the newest, in the old one's place
+                    # coalesce: the newest, in the old one's place
+                    self._jobs[i] = (key, job, m, on_drop)
                     break
             else:
-                self._jobs.append((key, job, motion))
+                self._jobs.append((key, job, motion, on_drop))
             start = not self._running
             self._running = True
             self.idle.clear()
@@ -65,7 +80,7 @@ class ArmLane:
 
     def waiting(self, key: str) -> bool:
         with self._lock:
-            return any(k == key for k, _, _ in self._jobs)
+            return any(k == key for k, _, _, _ in self._jobs)
 
     def _drain(self) -> None:
         while True:
@@ -74,31 +89,41 @@ class ArmLane:
                     self._running = False
                     self.idle.set()
                     return
-                _, job, _ = self._jobs.popleft()
+                _, job, _, _ = self._jobs.popleft()
             try:
                 job()
             except Exception:  # a job reports its own errors; this only keeps the lane alive
                 log.exception("an arm job failed")
 
-    def clear(self) -> int:
+    def clear(self, why: str = "the port was closed before it ran") -> int:
         """Drop every waiting job (the one running finishes); returns how many were dropped."""
         with self._lock:
-            n = len(self._jobs)
+            dropped = list(self._jobs)
             self._jobs.clear()
-            return n
+        return _tell_dropped(dropped, why)
 
-    def cancel(self) -> int:
+    def cancel(self, why: str = "stopped (Esc) before it started") -> int:
         """Drop every waiting job that moves the arm (the one running finishes); returns how
         many were dropped."""
         with self._lock:
             keep = deque(j for j in self._jobs if not j[2])
-            dropped = len(self._jobs) - len(keep)
+            dropped = [j for j in self._jobs if j[2]]
             self._jobs = keep
-            return dropped
+        return _tell_dropped(dropped, why)
 
     @property
     def busy(self) -> bool:
         return not self.idle.is_set()
+
+
+def _tell_dropped(jobs, why: str) -> int:
+    for *_, on_drop in jobs:  # outside the lane's lock: a callback may submit again
+        if on_drop is not None:
+            try:
+                on_drop(why)
+            except Exception:  # one listener's failure must not keep the others uninformed
+                log.exception("a dropped job's callback failed")
+    return len(jobs)
 
 
 @dataclass
@@ -193,7 +218,11 @@ class ArmController:
         ``progress(done, total)`` and ``done(result or exception)`` run on the UI thread."""
         wps = list(waypoints)
         self.cancel.clear()
-        self.lane.submit(lambda: self._sequence_job(wps, speed, progress, done), motion=True)
+        self.lane.submit(
+            lambda: self._sequence_job(wps, speed, progress, done),
+            motion=True,
+            on_drop=self._dropped(done),
+        )
 
     # --- programs (the Waypoints pane) ---------------------------------------------------------
 
@@ -208,13 +237,17 @@ class ArmController:
         @QDUMP to read it back. ``progress(written, total)`` and ``done(DownloadReport or
         exception)`` run on the UI thread. The arm does not move."""
         wps = list(waypoints)
-        self.lane.submit(lambda: self._download_job(wps, speed, progress, done), motion=True)
+        self.lane.submit(
+            lambda: self._download_job(wps, speed, progress, done),
+            motion=True,
+            on_drop=self._dropped(done),
+        )
 
     def run_stored(self, done: Callable[[object], None] | None = None) -> None:
         """@RUN: play the program stored in the arm once, every move it makes checked first.
         ``done(ArmPosition or exception)`` runs on the UI thread. Esc cannot stop it (the
         pendant's STOP key does): a stored program runs inside the arm."""
-        self.lane.submit(lambda: self._stored_job(done), motion=True)
+        self.lane.submit(lambda: self._stored_job(done), motion=True, on_drop=self._dropped(done))
 
     def read_position(self, done: Callable[[object], None]) -> None:
         """Read the counters; ``done(ArmPosition or exception)`` runs on the UI thread."""
@@ -313,7 +346,8 @@ class ArmController:
             if done is not None:
                 self._post(lambda: done(result))
 
-        self.lane.submit(lane_job, motion=moving)  # Esc drops a waiting move
+        # Esc drops a waiting move
+        self.lane.submit(lane_job, motion=moving, on_drop=self._dropped(failed))
 
     def disconnect(self, message: str | None = "disconnected") -> None:
         """Close the port now: waiting jobs are dropped and a command in flight ends at once
@@ -374,6 +408,17 @@ class ArmController:
         _close_quietly(link)
 
     # --- jobs (on the worker) ------------------------------------------------------------------
+
+    def _dropped(self, tell: Callable[[Any], None] | None) -> Dropped | None:
+        """``on_drop`` for a job whose outcome ``tell`` awaits (on the UI thread)."""
+        if tell is None:
+            return None
+
+        def on_drop(why: str) -> None:
+            err = JobDroppedError(f"{why}; nothing was sent")
+            self._post(lambda: tell(err))
+
+        return on_drop
 
     def _post(self, fn: Job) -> None:
         if not self._closed:  # after close nobody is listening
