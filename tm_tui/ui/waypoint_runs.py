@@ -111,7 +111,10 @@ class ArmRuns:
         self._hide_progress()
         self._sync()
         if isinstance(outcome, BaseException):
-            self.say(f"the run stopped: {explain(outcome)}; nothing further was sent", "error")
+            why = explain(outcome)
+            if "nothing was sent" not in why:
+                why += "; nothing further was sent"
+            self.say(f"the run stopped: {why}", "error")
             return
         if outcome.cancelled:
             at = max(outcome.moves_done, 1)
