@@ -209,6 +209,18 @@ async def test_ascii_mode_draws_no_braille():
         assert all(ord(ch) < 128 for ch in str(pane.joint_panel.render()))
 
 
+async def test_ascii_mode_draws_every_pane_in_plain_ascii():
+    # the whole screen as the terminal gets it: the lines between the views too
+    app = app_offline(ascii=True)
+    async with app.run_test(size=(80, 24)) as pilot:
+        for key in ("f2", "f3", "f4", "f5"):
+            await pilot.press(key)
+            await pilot.pause()
+            lines = [strip.text for strip in app.screen._compositor.render_strips()]
+            odd = {ch for line in lines for ch in line if ord(ch) > 127}
+            assert not odd, (key, odd)
+
+
 async def test_view_layout_key_shows_one_view_large():
     app = app_offline()
     async with app.run_test(size=(80, 24)) as pilot:
