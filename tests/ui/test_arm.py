@@ -234,3 +234,9 @@ async def test_app_starts_disconnected_when_the_port_will_not_open():
         assert "no serial port" in s.message.text or "/dev/ttyNOPE0" in s.message.text
         await pilot.press("X", "i")  # the model still jogs; implementing says why not
         assert s.target.ok and "no arm connected" in s.message.text
+        assert "F5 then Ctrl+O picks a port" in s.message.text  # and where to fix it
+        await pilot.press("f4", "a", "I")  # running the program says the same
+        await pilot.pause()
+        shown = [strip.text for strip in app.screen._compositor.render_strips()]
+        # the pane's one message line shows the way out, not only the start of the reason
+        assert any("run the program" in ln and "F5 then Ctrl+O picks a port" in ln for ln in shown)

@@ -103,6 +103,10 @@ class Target:
         return self.status is TargetStatus.OK
 
 
+# what to do about "no arm connected": said first, as a one-line message cuts the rest off
+PICK_PORT = "F5 then Ctrl+O picks a port"
+
+
 class ArmState(StrEnum):
     OFFLINE = "offline"  # no arm connected
     CONNECTING = "connecting"
@@ -655,7 +659,8 @@ class Session:
     def _need_arm(self, what: str) -> bool:
         if self._port is None or not self._connection.connected:
             self.say(
-                f"cannot {what}: no arm connected ({self._connection.message or 'offline'})",
+                f"cannot {what}: no arm connected, {PICK_PORT} "
+                f"({self._connection.message or 'offline'})",
                 "warning",
             )
             return False

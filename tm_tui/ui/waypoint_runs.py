@@ -13,6 +13,8 @@ from dataclasses import replace
 
 from rich.text import Text
 
+from .session import PICK_PORT
+
 JOB_WORDS = {
     "run": "running the program",
     "download": "downloading",
@@ -27,7 +29,7 @@ class ArmRuns:
         ctl = getattr(self.app, "controller", None)
         if ctl is None or not self.session.connection.connected:
             why = self.session.connection.message or "offline"
-            self.say(f"cannot {what}: no arm connected ({why})", "warning")
+            self.say(f"cannot {what}: no arm connected, {PICK_PORT} ({why})", "warning")
             return None
         return ctl
 
