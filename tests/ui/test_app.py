@@ -198,6 +198,20 @@ async def test_tabs_switch_with_function_keys_and_back():
         assert app.query_one(CommandPane).has_focus
 
 
+async def test_a_click_on_the_open_tab_or_tab_key_leaves_the_keys_with_the_pane():
+    app = app_offline()
+    async with app.run_test(size=(80, 24)) as pilot:
+        for how in ("click", "tab"):
+            x0 = app.session.pose.x
+            if how == "click":
+                await pilot.click("#tab-command")  # the tab already open
+            else:
+                await pilot.press("tab")
+            await pilot.press("X")
+            assert app.query_one(CommandPane).has_focus, how
+            assert app.session.pose.x < x0, how  # X moved the target: the keys reach the pane
+
+
 async def test_ascii_mode_draws_no_braille():
     app = app_offline(ascii=True)
     async with app.run_test(size=(80, 24)) as pilot:

@@ -173,7 +173,11 @@ class TmTuiApp(App[int]):
         }
         # Tabs + ContentSwitcher rather than TabbedContent: the same thing, a third of the
         # start-up cost (the first frame matters on a slow classroom PC)
-        yield Tabs(*[Tab(title, id=f"tab-{tab}") for tab, title, _ in TABS], id="tabs")
+        tabs = Tabs(*[Tab(title, id=f"tab-{tab}") for tab, title, _ in TABS], id="tabs")
+        # F2-F5 switch panes; a focused tab bar (a click on the open tab, or Tab) would
+        # swallow the pane's keys, so it never takes the focus (a click still switches)
+        tabs.can_focus = False
+        yield tabs
         with ContentSwitcher(initial="command", id="panes"):
             for tab, _, _ in TABS:
                 with Container(id=tab, classes="tab-pane"):
