@@ -402,3 +402,13 @@ async def test_a_port_one_may_not_open_says_what_to_do():
             await until(pilot, lambda: app.session.connection.state is ArmState.ERROR)
             assert "no permission to open" in lines(pane, NOTE)[-1].note_text
             assert "dialout" in lines(pane, NOTE)[-1].note_text
+
+
+async def test_at_80_columns_the_empty_command_line_shows_how_to_send_whole():
+    app = TmTuiApp(connect=False)
+    async with app.run_test(size=(80, 24)) as pilot:
+        await pilot.press("f5")
+        await pilot.pause()
+        shown = [strip.text for strip in app.screen._compositor.render_strips()]
+        hint = [line for line in shown if "type a command" in line]
+        assert hint and "Enter sends" in hint[0] and "Up/Down history" in hint[0]

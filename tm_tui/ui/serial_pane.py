@@ -224,8 +224,8 @@ class SerialPane(Vertical, can_focus=True):
         yield Static(id="serial-info")
         yield Input(placeholder="find in the log", id="serial-find", compact=True)
         yield Input(
-            placeholder="type a command (@READ, @STEP 240,100,0,0,0,0,0 ...): Tab completes, "
-            "Up/Down history, Enter sends",
+            # fits 80 columns: the keys a first-time user needs most come first
+            placeholder="type a command, e.g. @READ: Enter sends, Tab completes, Up/Down history",
             id="serial-command",
             suggester=CommandSuggester(self),
             compact=True,
