@@ -117,6 +117,17 @@ async def test_invalid_input_is_refused_with_a_message_and_nothing_changes():
         assert pane.commit_cell(0, "speed", "") is None  # its speed may change (to default)
 
 
+async def test_at_80x24_the_refusal_to_edit_home_shows_what_may_change():
+    app = app_offline()
+    async with app.run_test(size=(80, 24)) as pilot:
+        pane = await open_pane(pilot, app)
+        put_cursor(pane, 0, "trunk")
+        await pilot.press("enter")
+        await pilot.pause()
+        shown = [strip.text for strip in app.screen._compositor.render_strips()]
+        assert any("home" in line and "speed and note" in line for line in shown)
+
+
 async def test_row_actions_add_insert_delete_duplicate_move_set_and_go_to():
     app = app_offline()
     async with app.run_test(size=(80, 24)) as pilot:

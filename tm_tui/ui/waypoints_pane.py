@@ -524,8 +524,8 @@ class WaypointsPane(ProgramFiles, ArmRuns, Widget):
             return
         if row == 0 and column not in ("speed", "note"):
             self.say(
-                "waypoint 1 is home (every joint 0, gripper closed), where every run "
-                "starts; only its speed and note can change",
+                # one message line at 80 columns: what can change must not be cut off
+                "waypoint 1 is home (every run starts there): only its speed and note change",
                 "warning",
             )
             return
