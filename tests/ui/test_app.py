@@ -198,6 +198,20 @@ async def test_tabs_switch_with_function_keys_and_back():
         assert app.query_one(CommandPane).has_focus
 
 
+async def test_a_click_on_the_open_tab_or_tab_key_leaves_the_keys_with_the_pane():
+    app = app_offline()
+    async with app.run_test(size=(80, 24)) as pilot:
+        for how in ("click", "tab"):
+            x0 = app.session.pose.x
+            if how == "click":
+                await pilot.click("#tab-command")  # the tab already open
+            else:
+                await pilot.press("tab")
+            await pilot.press("X")
+            assert app.query_one(CommandPane).has_focus, how
+            assert app.session.pose.x < x0, how  # X moved the target: the keys reach the pane
+
+
 async def test_ascii_mode_draws_no_braille():
     app = app_offline(ascii=True)
     async with app.run_test(size=(80, 24)) as pilot:
@@ -207,6 +221,18 @@ async def test_ascii_mode_draws_no_braille():
             text = view_text(view)
             assert text.strip() and all(ord(ch) < 128 for ch in text), view.id
         assert all(ord(ch) < 128 for ch in str(pane.joint_panel.render()))
+
+
+async def test_ascii_mode_draws_every_pane_in_plain_ascii():
+    # the whole screen as the terminal gets it: the lines between the views too
+    app = app_offline(ascii=True)
+    async with app.run_test(size=(80, 24)) as pilot:
+        for key in ("f2", "f3", "f4", "f5"):
+            await pilot.press(key)
+            await pilot.pause()
+            lines = [strip.text for strip in app.screen._compositor.render_strips()]
+            odd = {ch for line in lines for ch in line if ord(ch) > 127}
+            assert not odd, (key, odd)
 
 
 async def test_view_layout_key_shows_one_view_large():
