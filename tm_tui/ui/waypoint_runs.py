@@ -152,7 +152,8 @@ class ArmRuns:
             " on the pendant: the arm keeps steps "
             "from an earlier, longer program and would play them too (the read-back shows "
             "them).\n",
-            f"Then {n} {'step' if n == 1 else 'steps'} ({n} of {cap} in memory) are written with @QWRITE and read back "
+            f"Then {n} {'step' if n == 1 else 'steps'} ({n} of {cap} in memory) are written "
+            "with @QWRITE and read back "
             "with @QDUMP. The arm does not move. MODE+RUN on the pendant then loops the "
             "program; p here plays it once.",
         )
