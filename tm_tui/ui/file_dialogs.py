@@ -21,6 +21,7 @@ from textual.widgets import Input, OptionList, Static
 from textual.widgets.option_list import Option
 
 from tm_tui.core.journal import Recovery
+from tm_tui.ui.steady_input import SteadyInput
 
 DIALOG_CSS = """
 {name} {{
@@ -114,7 +115,7 @@ class PathScreen(ModalScreen["Path | None"]):
     def compose(self) -> ComposeResult:
         with Vertical():
             yield Static(self.title_text, classes="dialog-title")
-            yield Input(self.value, id="path-input", placeholder="programs/waypoints/my.toml")
+            yield SteadyInput(self.value, id="path-input", placeholder="programs/waypoints/my.toml")
             yield Static("", id="path-error", classes="dialog-error")
             yield Static("", id="path-matches", classes="dialog-hint")
             hint = (self.hint + "  " if self.hint else "") + "Tab completes, Enter, Esc cancels"
@@ -191,7 +192,7 @@ class AskScreen(ModalScreen["str | None"]):
     def compose(self) -> ComposeResult:
         with Vertical():
             yield Static(self.title_text, classes="dialog-title")
-            yield Input(self.value, id="ask-input")
+            yield SteadyInput(self.value, id="ask-input")
             yield Static("", id="ask-error", classes="dialog-error")
             yield Static(
                 (self.hint + "  " if self.hint else "") + "Enter, Esc cancels",

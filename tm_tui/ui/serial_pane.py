@@ -50,6 +50,7 @@ from tm_tui.ui.serial_dialogs import (
     PromptScreen,
 )
 from tm_tui.ui.session import CONNECTION, ArmState
+from tm_tui.ui.steady_input import SteadyInput
 
 DRAIN_S = 0.05  # at most this often the pane takes what the link thread pushed
 HISTORY_MAX = 500
@@ -222,8 +223,8 @@ class SerialPane(Vertical, can_focus=True):
         yield Static(id="serial-status")
         yield self.view
         yield Static(id="serial-info")
-        yield Input(placeholder="find in the log", id="serial-find", compact=True)
-        yield Input(
+        yield SteadyInput(placeholder="find in the log", id="serial-find", compact=True)
+        yield SteadyInput(
             placeholder="type a command (@READ, @STEP 240,100,0,0,0,0,0 ...): Tab completes, "
             "Up/Down history, Enter sends",
             id="serial-command",

@@ -28,6 +28,7 @@ from textual.widgets import DataTable, Input, Static
 from textual.widgets.data_table import RowKey
 
 from tm_tui.core.program import Program
+from tm_tui.ui.steady_input import SteadyInput
 
 # status words and their colours (the grid's and the views': yellow for limits, red collisions)
 STATUS_STYLES = {"ok": "green", "unreachable": "yellow", "limit": "yellow", "collision": "bold red"}
@@ -350,7 +351,7 @@ class CellEditScreen(ModalScreen[None]):
         self.refused: str | None = None
 
     def compose(self) -> ComposeResult:
-        yield Input(self.value, id="cell-input", select_on_focus=self.select_all)
+        yield SteadyInput(self.value, id="cell-input", select_on_focus=self.select_all)
         yield Static(self._help_text(), id="cell-help")
 
     def _help_text(self) -> Text:
