@@ -37,6 +37,21 @@ async def test_no_timer_runs_on_any_tab_left_idle():
             assert running_timers(app) == [], (key, app.focused)
 
 
+async def test_no_timer_runs_while_a_dialog_waits_for_typing():
+    # a dialog left open with its text box focused is idle too (the log-file and open prompts)
+    app = TmTuiApp(connect=False)
+    async with app.run_test(size=(120, 40)) as pilot:
+        for tab, key in (("f5", "ctrl+l"), ("f4", "ctrl+o")):
+            await pilot.press(tab)
+            await pilot.pause()
+            await pilot.press(key)
+            await pilot.pause(0.05)
+            assert app.screen is not app.screen_stack[0]  # the dialog is up
+            assert running_timers(app) == [], (key, app.focused)
+            await pilot.press("escape")
+            await pilot.pause()
+
+
 async def test_no_timer_outlives_an_animation():
     app = TmTuiApp(connect=False)
     async with app.run_test(size=(120, 40)) as pilot:

@@ -18,6 +18,7 @@ from textual.widgets.option_list import Option
 
 from tm_tui.protocol.link import BAUD_RATES, PARITIES, LineSettings
 from tm_tui.ui.console_commands import Blocked
+from tm_tui.ui.steady_input import SteadyInput
 
 VIRTUAL = "virtual"  # the option id of the built-in virtual arm
 
@@ -113,7 +114,7 @@ class PortPickerScreen(ModalScreen[PortChoice | None]):
                 classes="dialog-text",
             )
             yield OptionList(*self._options(), id="port-list")
-            yield Input(
+            yield SteadyInput(
                 self.current.port
                 if self.current.port and self.current.port not in self._listed()
                 else "",
@@ -280,7 +281,9 @@ class ConfirmOverrideScreen(ModalScreen[bool]):
                 "to send it; anything else, or Esc, cancels.",
                 classes="dialog-text",
             )
-            yield Input(placeholder="yes to send it anyway", id="override-answer", compact=True)
+            yield SteadyInput(
+                placeholder="yes to send it anyway", id="override-answer", compact=True
+            )
 
     def on_mount(self) -> None:
         self.query_one(Input).focus()
@@ -316,7 +319,7 @@ class PromptScreen(ModalScreen[str | None]):
         with Vertical() as box:
             box.border_title = self.title_text
             yield Static(self.text, classes="dialog-text")
-            yield Input(
+            yield SteadyInput(
                 self.value,
                 placeholder=self.placeholder,
                 max_length=self.max_length,
