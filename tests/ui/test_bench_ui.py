@@ -15,5 +15,8 @@ async def test_headless_figures_are_measured():
 
 def test_tm_tui_starts_in_a_real_pty_and_quits_on_q():
     # python -m tm_tui in a pseudo-terminal, as a user starts it: first frame, memory, idle CPU
-    first_s, rss_mb, cpu = ui._one_start(idle_seconds=0.5, measure_idle=True)
-    assert 0 < first_s < 20 and rss_mb > 10 and cpu is not None and cpu >= 0
+    # on every tab (figures only, never asserted: they depend on the machine)
+    first_s, rss_mb, cpu = ui._one_start(idle_seconds=0.3, measure_idle=True)
+    assert 0 < first_s < 20 and rss_mb > 10 and cpu is not None
+    assert list(cpu) == ["Command", "D-H Assist", "Waypoints", "Serial"]
+    assert all(c >= 0 for c in cpu.values())

@@ -21,6 +21,15 @@ from tm_tui.bench import Figure, median_time
 
 FIRST_FRAME_ENV = "TM_TUI_FIRST_FRAME_FILE"
 
+# Each tab and the key that shows it, as an xterm sends it: idle CPU is measured on every tab
+# in turn (a focused text box, a chart or a log can each keep a timer alive on its own tab).
+TABS = (
+    ("Command", b"\x1bOQ"),  # F2
+    ("D-H Assist", b"\x1bOR"),  # F3
+    ("Waypoints", b"\x1bOS"),  # F4
+    ("Serial", b"\x1b[15~"),  # F5
+)
+
 
 def run(quick: bool = False) -> list[Figure]:
     figures = asyncio.run(_headless(quick))
@@ -103,23 +112,27 @@ async def _key_latency(app, quick: bool) -> float:
 def _real_terminal(quick: bool) -> list[Figure]:
     """Start ``python -m tm_tui`` in a 120x40 pty, as a user would, with the virtual arm."""
     runs = 1 if quick else 3
-    first, rss, cpu = [], [], []
+    first, rss = [], []
+    cpu: dict[str, float] = {}
     for i in range(runs):
-        f, r, c = _one_start(idle_seconds=2.0 if quick else 4.0, measure_idle=(i == runs - 1))
+        f, r, c = _one_start(idle_seconds=2.0 if quick else 5.0, measure_idle=(i == runs - 1))
         first.append(f)
         rss.append(r)
-        if c is not None:
-            cpu.append(c)
+        cpu.update(c or {})
     figures = [
         Figure("start to first frame (tm-tui in a pty)", statistics.median(first) * 1e3, "ms", 800),
         Figure("resident memory after start (virtual arm up)", max(rss), "MB", 80),
     ]
-    if cpu:
-        figures.append(Figure("idle CPU (virtual arm connected)", cpu[-1], "%", 1))
+    for tab, percent in cpu.items():
+        figures.append(Figure(f"idle CPU, {tab} tab (virtual arm connected)", percent, "%", 1))
     return figures
 
 
-def _one_start(idle_seconds: float, measure_idle: bool) -> tuple[float, float, float | None]:
+def _one_start(
+    idle_seconds: float, measure_idle: bool
+) -> tuple[float, float, dict[str, float] | None]:
+    """Start to first frame (s), resident memory (MB) and, if ``measure_idle``, the CPU (%) of
+    ``idle_seconds`` left alone on each tab, by tab name."""
     root = Path(__file__).resolve().parents[2]
     with tempfile.TemporaryDirectory() as tmp:
         marker = Path(tmp) / "first-frame"
@@ -147,9 +160,15 @@ def _one_start(idle_seconds: float, measure_idle: bool) -> tuple[float, float, f
             rss = _rss_mb(proc.pid)
             cpu = None
             if measure_idle:
-                a = _cpu_seconds(proc.pid)
-                _drain(master, idle_seconds)
-                cpu = (_cpu_seconds(proc.pid) - a) / idle_seconds * 100
+                cpu = {}
+                for tab, key in TABS:
+                    os.write(master, key)
+                    _drain(master, 0.5)  # the tab is drawn and its focus has moved
+                    a = _cpu_seconds(proc.pid)
+                    _drain(master, idle_seconds)
+                    cpu[tab] = (_cpu_seconds(proc.pid) - a) / idle_seconds * 100
+                os.write(master, TABS[0][1])  # back to Command, where q quits
+                _drain(master, 0.5)
             os.write(master, b"q")
             _drain(master, 0.5)
             proc.wait(timeout=5)
