@@ -224,6 +224,10 @@ class ArmOperations:
         as soon as those lines and a short silence are in; otherwise after a longer silence."""
         line = cmd.encode_qdump(self.symbol)
         t = self.timing
+        # Silence means "no more" only when it is longer than the pause between two reply
+        # characters, which @DELAY stretches: else the read stops early and steps the arm will
+        # play (an earlier program's, after a download) are never seen, let alone checked.
+        gap = 2 * (self.link.wire_seconds(1) + self.char_delay_ms / 1000.0)
         with self._lock:
             if expect is None:
                 lines = self.link.transact(
@@ -232,7 +236,7 @@ class ArmOperations:
                     timeout=self.timeout(
                         line, STATUS_BYTES + self.profile.program_steps * DUMP_LINE_BYTES
                     ),
-                    then_quiet=t.dump_idle_s,
+                    then_quiet=t.dump_idle_s + gap,
                 )
             else:
                 reply = STATUS_BYTES + expect * DUMP_LINE_BYTES
@@ -241,7 +245,7 @@ class ArmOperations:
                         line,
                         expect_lines=1 + expect,
                         timeout=self.timeout(line, reply),
-                        then_quiet=t.dump_quiet_s,
+                        then_quiet=t.dump_quiet_s + gap,
                     )
                 except LinkTimeoutError as exc:
                     if not exc.received.startswith(b"1\r"):
@@ -412,6 +416,7 @@ class ArmOperations:
                 raise ProgramMemoryError(
                     "the arm's program memory is empty: download a program first"
                 )
+            check_stored_speeds(self.profile, program)
             chain = [here.steps, *(r.positions for r in program)]
             move_s = 0.0
             for i, r in enumerate(program):
@@ -472,6 +477,21 @@ class ArmOperations:
             self._status(line)
 
 
+def check_stored_speeds(profile: ArmProfile, program: Sequence[QWriteRecord]) -> None:
+    """Raise ``ProgramMemoryError`` if a stored step moves faster than the profile's usable
+    range: the motors would skip steps, and every check after it would start from counters
+    that no longer say where the arm is. A download never stores one (speeds are clamped)."""
+    sm = profile.speed
+    for r in program:
+        if not sm.min <= r.speed <= sm.max:
+            raise ProgramMemoryError(
+                f"stored step {r.step} moves at speed {r.speed}, outside this arm's usable range "
+                f"{sm.min}..{sm.max} (speed.min/max in the profile): the motors could skip steps "
+                f"and lose track of where the arm is. Nothing was sent; download the program "
+                f"again"
+            )
+
+
 def compare_programs(
     written: Sequence[QWriteRecord], readback: Sequence[QWriteRecord]
 ) -> list[str]:
@@ -512,5 +532,6 @@ __all__ = [
     "SequenceResult",
     "Timing",
     "WaypointLike",
+    "check_stored_speeds",
     "compare_programs",
 ]
