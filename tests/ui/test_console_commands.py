@@ -79,6 +79,17 @@ def test_an_override_after_the_arm_moved_is_not_sent(ops, server, wire, profile)
     assert wire.sent() == [b"@READ\r"] and server.arm.counters == (50, 0, 0, 0, 0, 0)
 
 
+def test_an_override_is_not_sent_once_another_arm_on_the_chain_is_chosen(
+    ops, server, wire, profile
+):
+    out = execute(ops, typed("@STEP 240," + ",".join(map(str, into_the_table(profile)))))
+    ops.symbol = "B"  # the user picked arm B (Ctrl+N) while the confirmation was open
+    wire.clear()
+    with pytest.raises(CommandError, match="for the arm answering '@'"):
+        execute_override(ops, out)
+    assert wire.sent() == [] and server.arm.counters == (0,) * 6
+
+
 def test_a_counter_overflow_cannot_be_overridden(ops, server):
     server.arm.counters = (32000, 0, 0, 0, 0, 0)
     out = execute(ops, typed("@STEP 240,1000,0,0,0,0,0"))

@@ -93,14 +93,19 @@ def _step_target(here: Sequence[int], rel: Sequence[int]) -> tuple[int, ...]:
     return tuple(int(h) + int(r) for h, r in zip(here, rel, strict=True))
 
 
-def execute(ops: ArmOperations, command: CommandLine) -> Done | Blocked:
-    """Carry out one hand-typed command (blocking: call it on the lane)."""
+def _check_symbol(ops: ArmOperations, command: CommandLine) -> None:
+    """Refuse a line for another arm on the chain: its check would read this one."""
     if command.symbol != ops.symbol:
         raise CommandError(
             f"{command.text!r} is for the arm answering {command.symbol!r}, but tm-tui talks to "
             f"the arm answering {ops.symbol!r}; choose that arm first (or type the line with "
             f"{ops.symbol})"
         )
+
+
+def execute(ops: ArmOperations, command: CommandLine) -> Done | Blocked:
+    """Carry out one hand-typed command (blocking: call it on the lane)."""
+    _check_symbol(ops, command)
     w = command.word
     if w == cmd.STEP:
         check_speed(ops, command)
@@ -180,6 +185,7 @@ def execute_override(ops: ArmOperations, blocked: Blocked) -> Done:
     if not blocked.overridable:
         raise CommandError(f"{blocked.command.text}: {blocked.reason}; this cannot be overridden")
     c = blocked.command
+    _check_symbol(ops, c)  # the arm chosen may have changed while the dialog was open
     line = c.encode()
     here = ops.read_position()
     if c.word == cmd.STEP:
