@@ -4,6 +4,7 @@ safety check, a recorder of the wire, and waiting without sleeping longer than n
 from __future__ import annotations
 
 import time
+from contextlib import contextmanager
 from functools import partial
 
 from tests.wire import SPEEDUP, Wire
@@ -12,7 +13,7 @@ from tm_tui.core.safety import check_move
 from tm_tui.core.steps import relative_steps, steps_from_joints
 from tm_tui.protocol.operations import ArmOperations, Timing
 
-__all__ = ["SPEEDUP", "Wire", "checked_ops", "into_the_table", "wait_for"]
+__all__ = ["SPEEDUP", "Wire", "checked_ops", "connected_session", "into_the_table", "wait_for"]
 
 
 def checked_ops(link, profile=None, speedup: float = SPEEDUP) -> ArmOperations:
@@ -28,10 +29,28 @@ def into_the_table(profile, here=(0,) * 6) -> tuple[int, ...]:
     return relative_steps(target, here)
 
 
-def wait_for(predicate, timeout: float = 5.0, what: str = "the condition") -> None:
+def wait_for(predicate, timeout: float = 10.0, what: str = "the condition") -> bool:
     """Wait (in short naps) until ``predicate()`` is true; fail the test after ``timeout``."""
     deadline = time.monotonic() + timeout
     while not predicate():
         if time.monotonic() > deadline:
             raise AssertionError(f"timed out waiting for {what}")
         time.sleep(0.005)
+    return True
+
+
+@contextmanager
+def connected_session(speedup: float):
+    """A session attached to an ArmController on the in-process virtual arm, connected."""
+    from tm_tui.ui.controller import ArmController
+    from tm_tui.ui.session import ArmState, Session
+
+    session = Session()
+    ctl = ArmController(session, speedup=speedup, line_rate=False)
+    session.attach(ctl)
+    ctl.connect()
+    try:
+        wait_for(lambda: session.connection.state is ArmState.IDLE, 10, "the arm to connect")
+        yield session, ctl
+    finally:
+        ctl.close()

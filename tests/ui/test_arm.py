@@ -17,27 +17,15 @@ from tm_tui.ui.command_pane import CommandPane
 from tm_tui.ui.controller import ArmController, ArmLane
 from tm_tui.ui.session import ArmState, Session
 
+from .serial_helpers import connected_session, wait_for
+
 SPEEDUP = 40.0  # the virtual arm moves 40x faster than a real one
-
-
-def wait_for(cond, timeout=10.0):
-    end = time.monotonic() + timeout
-    while time.monotonic() < end:
-        if cond():
-            return True
-        time.sleep(0.01)
-    return False
 
 
 @pytest.fixture
 def linked():
-    session = Session()
-    ctl = ArmController(session, speedup=SPEEDUP, line_rate=False)
-    session.attach(ctl)
-    ctl.connect()
-    assert wait_for(lambda: session.connection.state is ArmState.IDLE), session.connection
-    yield session, ctl
-    ctl.close()
+    with connected_session(SPEEDUP) as pair:
+        yield pair
 
 
 def counters(ctl):

@@ -12,10 +12,11 @@ import pytest
 from tm_tui.core.plan import plan_download, plan_moves
 from tm_tui.core.program import Program, Waypoint
 from tm_tui.ui.app import TmTuiApp
-from tm_tui.ui.controller import ArmController
 from tm_tui.ui.file_dialogs import ConfirmScreen
-from tm_tui.ui.session import ArmState, Session
+from tm_tui.ui.session import ArmState
 from tm_tui.ui.waypoints_pane import WaypointsPane
+
+from .serial_helpers import connected_session
 
 EXAMPLE = Path("programs/waypoints/pick_and_place.toml")
 SPEEDUP = 200.0  # the virtual arm moves 200 times faster than a real one
@@ -152,15 +153,8 @@ def _longer(session) -> Program:
 
 @pytest.fixture
 def linked():
-    session = Session()
-    ctl = ArmController(session, speedup=SPEEDUP, line_rate=False)
-    session.attach(ctl)
-    ctl.connect()
-    end = time.monotonic() + 10
-    while session.connection.state is not ArmState.IDLE and time.monotonic() < end:
-        time.sleep(0.01)
-    yield session, ctl
-    ctl.close()
+    with connected_session(SPEEDUP) as pair:
+        yield pair
 
 
 def test_controller_download_and_run_stored_report_through_done(linked):
