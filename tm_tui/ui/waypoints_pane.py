@@ -631,26 +631,22 @@ class WaypointsPane(ProgramFiles, ArmRuns, Widget):
             self.say(f"the model is at waypoint {self.row + 1}; {then}")
 
     def action_undo(self) -> None:
-        if self._busy("undo"):
-            return
-        change = self.session.editor.undo()
-        if change is None:
-            self.say("nothing to undo")
-            return
-        self._sync()
-        self._go_row(change.undo_row)
-        self.say(f"undid: {change.label}")
+        self._history("undo")
 
     def action_redo(self) -> None:
-        if self._busy("redo"):
+        self._history("redo")
+
+    def _history(self, which: str) -> None:
+        """Undo or redo one edit; the cursor goes to the row the edit touched."""
+        if self._busy(which):
             return
-        change = self.session.editor.redo()
+        change = getattr(self.session.editor, which)()
         if change is None:
-            self.say("nothing to redo")
+            self.say(f"nothing to {which}")
             return
         self._sync()
-        self._go_row(change.row)
-        self.say(f"redid: {change.label}")
+        self._go_row(change.undo_row if which == "undo" else change.row)
+        self.say(f"{'undid' if which == 'undo' else 'redid'}: {change.label}")
 
     def action_toggle_columns(self) -> None:
         if self.grid is not None and self.grid.mode == "wide":
