@@ -46,7 +46,15 @@ from typing import Any
 
 from tm_tui.core.arm import JOINT_NAMES, ArmProfile
 from tm_tui.core.errors import ProgramFileError, TmTuiError
-from tm_tui.core.tomlio import atomic_write_text, check_format, key_line, parse_toml, read_toml
+from tm_tui.core.tomlio import (
+    UNCHECKED,
+    FileStamp,
+    atomic_write_text,
+    check_format,
+    key_line,
+    parse_toml,
+    read_toml,
+)
 
 PROGRAM_FORMAT = "tm-tui-program"
 PROGRAM_VERSION = 1
@@ -488,16 +496,18 @@ def dumps_program(program: Program) -> str:
     return "".join(out)
 
 
-def save_program(program: Program, path: Path | str, profile: ArmProfile | None = None) -> str:
-    """Atomic save (the file is the old one or the whole new one); returns the text written.
+def save_program(
+    program: Program, path: Path | str, profile: ArmProfile | None = None, *, expect=UNCHECKED
+) -> FileStamp:
+    """Atomic save (the file is the old one or the whole new one); returns the new file's stamp.
 
-    With a profile, the program is checked first and nothing is written if it fails.
+    With a profile, the program is checked first and nothing is written if it fails. With
+    ``expect`` a file changed on disk since is not overwritten (``StaleFileError``, see
+    ``atomic_write_text``).
     """
     if profile is not None:
         validate_program(profile, program)
-    text = dumps_program(program)
-    atomic_write_text(path, text)
-    return text
+    return atomic_write_text(path, dumps_program(program), expect=expect)
 
 
 # --- CSV of the grid ---------------------------------------------------------------------------
@@ -545,6 +555,13 @@ def program_csv(program: Program, arm, statuses: Sequence[str] | None = None) ->
     return buf.getvalue()
 
 
+def _same_file(a: Path, b: Path) -> bool:
+    try:
+        return a.resolve() == b.resolve()
+    except OSError:
+        return a == b
+
+
 # --- editing with undo/redo --------------------------------------------------------------------
 
 
@@ -581,6 +598,8 @@ class ProgramEditor:
     _redo: list[Change] = field(default_factory=list, repr=False)
     _saved: Program | None = field(default=None, repr=False)
     _listeners: list[Listener] = field(default_factory=list, repr=False)
+    # the file as this editor last read or wrote it (UNCHECKED: not known, saves do not check)
+    stamp: Any = field(default=UNCHECKED, repr=False)
 
     def __post_init__(self) -> None:
         validate_program(self.profile, self.program)
@@ -593,7 +612,9 @@ class ProgramEditor:
 
     @classmethod
     def open(cls, path: Path | str, profile: ArmProfile) -> ProgramEditor:
-        return cls(load_program(path, profile), profile, Path(path))
+        # stamped before reading: a change in between makes the next save ask, never clobber
+        stamp = FileStamp.of(path)
+        return cls(load_program(path, profile), profile, Path(path), stamp=stamp)
 
     @classmethod
     def untitled(cls, profile: ArmProfile, name: str = "untitled") -> ProgramEditor:
@@ -684,12 +705,19 @@ class ProgramEditor:
         without the file to undo back to)."""
         self._saved = None
 
-    def save(self, path: Path | str | None = None) -> Path:
-        """Atomically save to ``path`` (or the program's own file); returns where it went."""
+    def save(self, path: Path | str | None = None, *, replace: bool = False) -> Path:
+        """Atomically save to ``path`` (or the program's own file); returns where it went.
+
+        Its own file is overwritten only if it is still what this editor read or last wrote,
+        another file only if it does not exist yet, unless ``replace`` (the user said so);
+        otherwise ``StaleFileError`` and nothing is written.
+        """
         target = Path(path) if path is not None else self.path
         if target is None:
             raise ProgramEditError("this program has no file yet: give a path to save it to")
-        save_program(self.program, target, self.profile)
+        own = self.path is not None and _same_file(target, self.path)
+        expect = UNCHECKED if replace else (self.stamp if own else None)
+        self.stamp = save_program(self.program, target, self.profile, expect=expect)
         self.mark_saved(target)
         return target
 

@@ -6,16 +6,25 @@ Every file carries a ``format`` and ``version`` key. A bad file raises the calle
 
 from __future__ import annotations
 
+import hashlib
 import os
 import re
 import tempfile
+import time
 import tomllib
 from collections.abc import Callable, Mapping
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from tm_tui.core.errors import FileFormatError
+from tm_tui.core.errors import FileFormatError, TmTuiError
 
+try:  # POSIX: tells a killed save's temporary file from a live one
+    import fcntl
+except ImportError:  # pragma: no cover - Windows: stale temporary files stay
+    fcntl = None  # type: ignore[assignment]
+
+_TEMP_SUFFIX = ".tmp"
 _LINE_COL = re.compile(r"\(at line (\d+), column (\d+)\)")
 
 
@@ -141,30 +150,102 @@ def check_format(
     return version
 
 
-def atomic_write_text(path: Path | str, text: str) -> None:
+class StaleFileError(TmTuiError):
+    """The file on disk is no longer the one this session loaded or last saved: another
+    program (or another tm-tui) changed it since. Nothing was written."""
+
+    def __init__(self, path: Path, expected: FileStamp | None, current: FileStamp | None):
+        self.path = path
+        self.expected = expected
+        self.current = current
+        if current is None:
+            why = "has been deleted or moved since it was opened"
+        elif expected is None:
+            why = "has been created by someone else since"
+        else:
+            when = time.strftime("%H:%M:%S", time.localtime(current.mtime_ns / 1e9))
+            why = f"has been changed by someone else since it was opened (at {when})"
+        super().__init__(f"{path} {why}")
+
+
+@dataclass(frozen=True)
+class FileStamp:
+    """What a file on disk was when this session read or wrote it: size, mtime and a hash of
+    its bytes. The hash decides (an editor may keep the size, and mtime can repeat within its
+    resolution); size and mtime say when and how it changed."""
+
+    size: int
+    mtime_ns: int
+    sha256: str
+
+    @classmethod
+    def of(cls, path: Path | str) -> FileStamp | None:
+        """The stamp of the file as it is now; None when there is no such file."""
+        try:
+            with open(path, "rb") as fh:
+                st = os.fstat(fh.fileno())
+                digest = hashlib.sha256(fh.read()).hexdigest()
+        except FileNotFoundError:
+            return None
+        return cls(st.st_size, st.st_mtime_ns, digest)
+
+    def same_content(self, other: FileStamp | None) -> bool:
+        return other is not None and other.sha256 == self.sha256
+
+
+# ``expect`` for a write that need not check what is on disk (a new export, a file the user
+# just chose to replace)
+UNCHECKED: Any = object()
+
+
+def check_unchanged(path: Path | str, expect: FileStamp | None) -> None:
+    """Raise ``StaleFileError`` unless the file is still what ``expect`` recorded (None: it
+    must not exist)."""
+    current = FileStamp.of(path)
+    if expect is None:
+        if current is not None:
+            raise StaleFileError(Path(path), None, current)
+    elif not expect.same_content(current):
+        raise StaleFileError(Path(path), expect, current)
+
+
+def atomic_write_text(path: Path | str, text: str, *, expect: Any = UNCHECKED) -> FileStamp:
     """Write text so the file is either the old one or the whole new one, never half of it.
 
-    Writes a temporary file in the same folder, fsyncs it, then renames it over the target.
+    Writes a temporary file in the same folder, fsyncs it, then renames it over the target;
+    returns the new file's stamp. The file keeps its permissions; a new file gets the usual
+    ``0666 & ~umask``. With ``expect`` (a ``FileStamp``, or None for "must not exist yet")
+    the file is checked just before the rename and ``StaleFileError`` raised, with nothing
+    written, if someone else changed it since. Temporary files a killed save left behind are
+    removed first.
     """
     path = Path(path)
     folder = path.parent if str(path.parent) else Path(".")
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=folder)
+    _remove_stale_temps(folder, path.name)
+    fd, tmp = _locked_temp(folder, path.name)
     try:
-        with os.fdopen(fd, "w", encoding="utf-8", newline="\n") as fh:
-            fh.write(text)
-            fh.flush()
-            os.fsync(fh.fileno())
-        if path.exists():
-            os.chmod(tmp, path.stat().st_mode & 0o777)
-        else:
-            os.chmod(tmp, 0o644)
+        data = text.encode("utf-8")
+        view = memoryview(data)
+        while view:
+            view = view[os.write(fd, view) :]
+        os.fsync(fd)
+        try:
+            mode = path.stat().st_mode & 0o777
+        except FileNotFoundError:
+            mode = 0o666 & ~_umask()
+        os.fchmod(fd, mode)
+        if expect is not UNCHECKED:
+            check_unchanged(path, expect)
         os.replace(tmp, path)
+        st = os.fstat(fd)
     except BaseException:
         try:
             os.unlink(tmp)
         except FileNotFoundError:
             pass
         raise
+    finally:
+        os.close(fd)
     try:  # make the rename itself durable
         dfd = os.open(folder, os.O_RDONLY)
         try:
@@ -173,6 +254,61 @@ def atomic_write_text(path: Path | str, text: str) -> None:
             os.close(dfd)
     except OSError:
         pass
+    return FileStamp(st.st_size, st.st_mtime_ns, hashlib.sha256(data).hexdigest())
+
+
+# A save's temporary file is held under an exclusive flock from its creation to its rename,
+# and the lock dies with the process: a temp file nobody holds is one a killed save left.
+def _locked_temp(folder: Path, name: str) -> tuple[int, str]:
+    while True:
+        fd, tmp = tempfile.mkstemp(prefix=f".{name}.", suffix=_TEMP_SUFFIX, dir=folder)
+        if fcntl is None:
+            return fd, tmp
+        fcntl.flock(fd, fcntl.LOCK_EX)  # waits only while a cleaner looks at it
+        if os.fstat(fd).st_nlink > 0:
+            return fd, tmp
+        os.close(fd)  # a cleaner took it for stale between mkstemp and the lock: again
+
+
+def _remove_stale_temps(folder: Path, name: str) -> None:
+    if fcntl is None:
+        return
+    pattern = re.compile(rf"^\.{re.escape(name)}\.[A-Za-z0-9_]{{8}}{re.escape(_TEMP_SUFFIX)}$")
+    try:
+        names = [n for n in os.listdir(folder) if pattern.match(n)]
+    except OSError:
+        return
+    for stale in names:
+        try:
+            fd = os.open(folder / stale, os.O_RDONLY | getattr(os, "O_NOFOLLOW", 0))
+        except OSError:
+            continue
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except OSError:
+            os.close(fd)  # a live save is writing it
+            continue
+        try:
+            os.unlink(folder / stale)
+        except OSError:
+            pass
+        finally:
+            os.close(fd)
+
+
+def _umask() -> int:
+    """The process umask, read without changing it where /proc allows (threads may be
+    creating files)."""
+    try:
+        with open("/proc/self/status", encoding="ascii") as fh:
+            for line in fh:
+                if line.startswith("Umask:"):
+                    return int(line.split()[1], 8)
+    except (OSError, ValueError, IndexError):
+        pass
+    old = os.umask(0o022)
+    os.umask(old)
+    return old
 
 
 def dumps_toml(data: Mapping[str, Any]) -> str:

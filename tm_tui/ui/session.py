@@ -594,13 +594,37 @@ class Session:
         n = len(editor.program.waypoints)
         self.say(f"opened {editor.path} ({n} waypoint{'s' * (n != 1)})")
 
-    def save_program(self, path: str | Path | None = None) -> Path:
+    def save_program(self, path: str | Path | None = None, *, replace: bool = False) -> Path:
         """Save atomically (to ``path`` or the program's file); the journal then goes. Raises
-        ``ProgramEditError`` (no file yet, an invalid program) or ``OSError`` and writes
-        nothing then."""
-        target = self.editor.save(path)
+        ``ProgramEditError`` (no file yet, an invalid program), ``StaleFileError`` (the file
+        changed on disk since this session read or wrote it, or ``path`` exists: ``replace``
+        overwrites it anyway) or ``OSError``, and writes nothing then."""
+        target = self.editor.save(path, replace=replace)
         self.say(f"saved {target}")
         return target
+
+    def reload_program(self) -> Path:
+        """Open the program's file again as it is on disk now. This session's version stays in
+        its journal, released (not deleted), so the start-up offer and ``tm-tui recover`` give
+        it back. Raises ``ProgramFileError``, or ``JournalError`` when that version cannot be
+        kept; the open program is unchanged then."""
+        from tm_tui.core.program import ProgramEditError, ProgramEditor
+
+        editor, journal = self.editor, self._journal
+        if editor.path is None:
+            raise ProgramEditError("this program has no file to reload")
+        fresh = ProgramEditor.open(editor.path, self.profile)
+        if journal is not None:
+            if journal.path is None:  # nothing journaled since the last save: keep it now
+                journal.record(editor.program, "kept when the file changed on disk")
+            journal.close()
+        self._program = self._journal = None
+        self.use_editor(fresh)
+        self.say(
+            f"reloaded {fresh.path} as it is on disk; your version is kept for recovery "
+            "(tm-tui recover, or the offer at the next start)"
+        )
+        return fresh.path
 
     def record_waypoint(self, note: str = "") -> Waypoint:
         """Append the model's current pose to the program (the report's Set Waypoint)."""

@@ -61,19 +61,59 @@ class ProgramFiles:
     def action_save(self) -> None:
         self.save(then=None)
 
-    def save(self, then=None) -> None:
-        """Save to the program's file (asking for one the first time); ``then()`` after."""
+    def save(self, then=None, *, replace: bool = False) -> None:
+        """Save to the program's file (asking for one the first time); ``then()`` after. When
+        the file changed on disk since this session read or wrote it, ask first."""
+        from tm_tui.core.tomlio import StaleFileError
+
         if self.session.editor.path is None:
             self.action_save_as(then=then)
             return
         try:
-            self.session.save_program()
+            self.session.save_program(replace=replace)
+        except StaleFileError as exc:
+            self._ask_stale(exc, then)
+            return
         except (TmTuiError, OSError) as exc:
             self.say(f"not saved: {explain(exc)}; the file is as it was", "error")
             return
         self._sync()
         if then is not None:
             then()
+
+    def _ask_stale(self, exc, then) -> None:
+        """The file changed on disk since: overwrite it, save elsewhere, or reload it (this
+        session's version is kept as a recoverable journal). Esc: nothing is written."""
+        from tm_tui.ui.file_dialogs import Choice, ConfirmScreen
+
+        def answered(answer: str | None) -> None:
+            if answer == "overwrite":
+                self.save(then=then, replace=True)
+            elif answer == "save_as":
+                self.action_save_as(then=then)
+            elif answer == "reload":
+                try:
+                    self.session.reload_program()
+                except (TmTuiError, OSError) as err:
+                    self.say(f"not reloaded: {explain(err)}; your version is still open", "error")
+                    return
+                self._select = 0
+                self._sync()
+            else:
+                self.say("not saved: the file on disk is as the other session left it")
+
+        self.app.push_screen(
+            ConfirmScreen(
+                "The file changed on disk",
+                f"{exc}. Saving now would throw those changes away.",
+                [
+                    Choice("o", "overwrite it", "overwrite"),
+                    Choice("a", "save as another file", "save_as"),
+                    Choice("r", "reload it (yours kept for recovery)", "reload"),
+                ],
+            ),
+            answered,
+        )
 
     def action_save_as(self, then=None) -> None:
         from tm_tui.ui.file_dialogs import PathScreen
@@ -111,9 +151,12 @@ class ProgramFiles:
             return "end the name with .toml (a program) or .csv (the grid as a table)"
         if not path.parent.is_dir():
             return f"there is no folder {path.parent}"
+        from tm_tui.core.tomlio import StaleFileError
+
         own = self.session.editor.path
         same = own is not None and path.resolve() == own.resolve()
-        if path.exists() and not same and getattr(self, "_overwrite_ok", None) != path:
+        confirmed = getattr(self, "_overwrite_ok", None) == path
+        if path.exists() and not same and not confirmed:
             self._overwrite_ok = path
             return f"{path.name} exists: press Enter again to replace it"
         self._overwrite_ok = None
@@ -124,7 +167,10 @@ class ProgramFiles:
             s = self.session
             if s.editor.path is None and s.program.name == "untitled":
                 s.editor.rename(path.stem)  # an untitled program takes its file's name
-            s.save_program(path)
+            s.save_program(path, replace=confirmed)
+        except StaleFileError as exc:  # changed (or created) by someone else meanwhile
+            self._overwrite_ok = path
+            return f"{exc}: press Enter again to replace it"
         except (TmTuiError, OSError) as exc:
             return f"not saved: {explain(exc)}"
         return None
