@@ -72,7 +72,7 @@ def test_every_change_is_on_disk_when_the_edit_returns(program_file, state):
         "set waypoint 3 grip to 7 mm",
         "undo set waypoint 3 grip to 7 mm",
     ]
-    assert records[-1]["program"] == dumps_program(ed.program)
+    assert records[-1]["text"] == dumps_program(ed.program)
 
 
 def test_a_clean_save_removes_the_journal_and_a_later_edit_starts_a_new_one(program_file, state):
@@ -295,3 +295,13 @@ def test_find_all_lists_every_crashed_session_newest_first(program_file, state, 
     j2.close()
     found = find_all_recoverable(state_folder=state)
     assert [r.program_path for r in found] == [None, program_file.resolve()]
+
+
+def test_a_relative_xdg_state_home_is_ignored_as_the_spec_says(monkeypatch, tmp_path):
+    from tm_tui.core.journal import state_dir
+
+    monkeypatch.setenv("HOME", str(tmp_path))
+    monkeypatch.setenv("XDG_STATE_HOME", "relative/state")
+    assert state_dir() == tmp_path / ".local" / "state" / "tm-tui" / "journal"
+    monkeypatch.setenv("XDG_STATE_HOME", str(tmp_path / "abs"))
+    assert state_dir() == tmp_path / "abs" / "tm-tui" / "journal"

@@ -1,26 +1,32 @@
-"""The edit journal: nothing typed into a program is lost to a crash or a dropped SSH session.
+"""The edit journal: nothing typed into a program or a D-H table is lost to a crash or a
+dropped SSH session.
 
-Every change to the open program is appended to a journal file and fsynced before the edit
-returns. A clean save, or closing without unsaved changes, removes the journal; anything else
-(a crash, ``kill -9``, a dropped SSH session, a power cut) leaves it, and the next start finds
-it with ``find_recoverable(path)`` (one file) or ``find_all_recoverable()`` (everything this
-user left behind) and offers the work back.
+A journal follows one open document of a kind (``program``: a waypoint program; ``dh``: a D-H
+table); the machinery below is the same for both, only the check of a recovered text differs
+(``KINDS``). Every change to the open document is appended to a journal file and fsynced
+before the edit returns. A clean save, or closing without unsaved changes, removes the
+journal; anything else (a crash, ``kill -9``, a dropped SSH session, a power cut) leaves
+it, and the next start finds it with ``find_recoverable(path)`` (one file) or
+``find_all_recoverable()`` (everything this user left behind) and offers the work back.
 
 Where journals live:
 
-* beside the program: ``DIR/.NAME.toml.SESSION.tm-journal`` (a hidden file, easy to find by
+* beside the document: ``DIR/.NAME.toml.SESSION.tm-journal`` (a hidden file, easy to find by
   hand with ``ls -a``), with a small pointer in the state folder so a start without a file
   name can find it too;
-* untitled programs, and programs in a folder tm-tui cannot write to, in the per-user state
-  folder ``$XDG_STATE_HOME/tm-tui/journal/`` (default ``~/.local/state/tm-tui/journal/``).
+* untitled documents, and documents in a folder tm-tui cannot write to, in the per-user state
+  folder ``$XDG_STATE_HOME/tm-tui/journal/`` (default ``~/.local/state/tm-tui/journal/``; a
+  relative ``XDG_STATE_HOME`` is invalid by the XDG spec and ignored).
 
 Each session writes its own journal (``SESSION`` is the process id and a random token), so two
-sessions never write the same file. A live session holds an exclusive ``flock`` on its journal;
+sessions never write the same file, and a session removes only its own journal, once its work
+is saved or the user threw it away. A live session holds an exclusive ``flock`` on its journal;
 the lock dies with the process, however it dies, which is how recovery tells a crashed
 session's journal from a running one's.
 
-The format is JSON lines: a header, then one record per change holding the whole program's
-file text (a program is a few kB; whole snapshots make recovery trivially correct). A torn
+The format is JSON lines: a header (with the document's kind), then one record per change
+holding the whole document's file text (a few kB; whole snapshots make recovery trivially
+correct); a change that leaves the file text as it was (a D-H joint moved) is not recorded. A torn
 last line from a crash mid-write is ignored. After ``COMPACT_AFTER`` records the journal is
 rewritten to one record, atomically.
 """
@@ -39,8 +45,10 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from tm_tui.core.arm import ArmProfile
+from tm_tui.core.dhfile import loads_dh
 from tm_tui.core.errors import ProgramFileError, TmTuiError
 from tm_tui.core.program import Program, ProgramEditor, dumps_program, loads_program
+from tm_tui.core.tomlio import FileStamp
 
 try:  # POSIX: the lock that tells a live session from a crashed one
     import fcntl
@@ -59,11 +67,28 @@ class JournalError(TmTuiError):
     """The journal could not be written (disk full, permission denied, ...)."""
 
 
+@dataclass(frozen=True)
+class DocumentKind:
+    """What a journal can hold: its name in the header, its noun in messages, and the check
+    a recovered text must pass before it is restored (raises the kind's ``FileFormatError``)."""
+
+    name: str
+    noun: str
+    check: Callable[[str, object, ArmProfile], object]
+
+
+PROGRAM = DocumentKind(
+    "program", "program", lambda text, path, profile: loads_program(text, profile, path)
+)
+DH_TABLE = DocumentKind("dh", "D-H table", lambda text, path, profile: loads_dh(text, path))
+KINDS = {k.name: k for k in (PROGRAM, DH_TABLE)}
+
+
 def state_dir() -> Path:
-    """Per-user folder for untitled programs' journals and pointers to the others."""
-    base = os.environ.get("XDG_STATE_HOME") or os.path.join(
-        os.path.expanduser("~"), ".local", "state"
-    )
+    """Per-user folder for untitled documents' journals and pointers to the others."""
+    base = os.environ.get("XDG_STATE_HOME", "")
+    if not os.path.isabs(base):  # unset, empty or relative: the XDG spec says ignore it
+        base = os.path.join(os.path.expanduser("~"), ".local", "state")
     return Path(base) / "tm-tui" / "journal"
 
 
@@ -116,19 +141,20 @@ def _beside_name(program_path: Path, session: str) -> Path:
     return program_path.parent / f".{program_path.name}.{session}{JOURNAL_SUFFIX}"
 
 
-def _state_name(folder: Path, program_path: Path | None, session: str) -> Path:
+def _state_name(folder: Path, program_path: Path | None, session: str, kind: str) -> Path:
     if program_path is None:
-        return folder / f"untitled.{session}{JOURNAL_SUFFIX}"
+        untitled = "untitled" if kind == PROGRAM.name else f"untitled-{kind}"
+        return folder / f"{untitled}.{session}{JOURNAL_SUFFIX}"
     digest = hashlib.sha1(str(program_path).encode()).hexdigest()[:10]
     return folder / f"{program_path.stem}-{digest}.{session}{JOURNAL_SUFFIX}"
 
 
 class Journal:
-    """The journal of one open program in one session.
+    """The journal of one open document (a program, or a D-H table: ``kind``) in one session.
 
-    Nothing touches the disk until the first change. ``record`` appends and fsyncs; ``saved``
-    (a clean save) and ``discard`` (the user threw the changes away) remove the journal;
-    ``close`` releases it but keeps it for recovery.
+    Nothing touches the disk until the first change. ``record_text`` appends and fsyncs;
+    ``saved`` (a clean save) and ``discard`` (the user threw the changes away) remove this
+    session's journal; ``close`` releases it but keeps it for recovery.
     """
 
     def __init__(
@@ -137,7 +163,9 @@ class Journal:
         *,
         base_text: str | None = None,
         state_folder: Path | str | None = None,
+        kind: DocumentKind = PROGRAM,
     ):
+        self.kind = kind
         self.program_path = Path(program_path).resolve() if program_path else None
         self.state_folder = Path(state_folder) if state_folder else state_dir()
         self.session = f"{os.getpid()}-{secrets.token_hex(4)}"
@@ -150,6 +178,7 @@ class Journal:
         self._fd: int | None = None
         self._records = 0  # in the file now
         self._seq = 0  # changes recorded this session
+        self._last: str | None = None  # the text of the last record
         self.problem: str | None = None  # the last write failure, for the UI to show
 
     # --- writing ------------------------------------------------------------------------------
@@ -158,6 +187,7 @@ class Journal:
         return {
             "journal": JOURNAL_MAGIC,
             "version": JOURNAL_VERSION,
+            "kind": self.kind.name,
             "program_path": str(self.program_path) if self.program_path else None,
             "base_sha256": self._base,
             "started": time.time(),
@@ -193,7 +223,9 @@ class Journal:
         targets = []
         if self.program_path is not None:
             targets.append(_beside_name(self.program_path, self.session))
-        targets.append(_state_name(self.state_folder, self.program_path, self.session))
+        targets.append(
+            _state_name(self.state_folder, self.program_path, self.session, self.kind.name)
+        )
         errors = []
         for target in targets:
             try:
@@ -225,10 +257,15 @@ class Journal:
 
     def record(self, program: Program, label: str) -> None:
         """Append the program as it is after ``label``, durably (fsync) before returning."""
+        self.record_text(dumps_program(program), label)
+
+    def record_text(self, text: str, label: str) -> None:
+        """Append the document's file text after ``label``, durably (fsync) before returning;
+        nothing when the text is what the last record holds."""
+        if text == self._last and self._fd is not None:
+            return
         self._seq += 1
-        line = _line(
-            {"n": self._seq, "time": time.time(), "label": label, "program": dumps_program(program)}
-        )
+        line = _line({"n": self._seq, "time": time.time(), "label": label, "text": text})
         try:
             if self._fd is None:
                 self._open(line)
@@ -250,6 +287,7 @@ class Journal:
             # record is a whole snapshot, so nothing is lost by that)
             self.close()
             raise JournalError(self.problem) from None
+        self._last = text
         self.problem = None
 
     def _compact(self, last: bytes) -> None:
@@ -275,6 +313,7 @@ class Journal:
             _fsync_dir(self.path.parent)
         self.path = self._pointer = None
         self._records = 0
+        self._last = None
 
     def saved(self, program_path: Path | str | None = None, text: str | None = None) -> None:
         """After a clean save: the journal goes; later edits start a new one from ``text``."""
@@ -290,10 +329,11 @@ class Journal:
         self._remove()
 
     def close(self) -> None:
-        """Release the journal but keep it (the program had unsaved changes)."""
+        """Release the journal but keep it (the document had unsaved changes)."""
         if self._fd is not None:
             os.close(self._fd)
             self._fd = None
+        self._last = None
 
     def __del__(self) -> None:  # an fd must not outlive the object
         try:
@@ -342,10 +382,20 @@ class Recovery:
     host: str
     base_changed: bool  # the file on disk is no longer what those edits started from
     pointer: Path | None = None
+    kind: DocumentKind = PROGRAM
 
     def load(self, profile: ArmProfile) -> Program:
         """The recovered program; ProgramFileError (naming the journal) if it no longer fits."""
         return loads_program(self.text, profile, self.journal_path)
+
+    def check(self, profile: ArmProfile) -> object:
+        """The recovered document (a ``Program`` or a ``DHChain``), checked like a file of its
+        kind; its ``FileFormatError`` names the journal if it no longer fits."""
+        return self.kind.check(self.text, self.journal_path, profile)
+
+    def stamp_now(self) -> FileStamp | None:
+        """The document's file as it is now (None: no file), to restore only over that."""
+        return FileStamp.of(self.program_path) if self.program_path is not None else None
 
     def discard(self) -> None:
         for p in (self.journal_path, self.pointer):
@@ -356,7 +406,13 @@ class Recovery:
                     pass
 
     def summary(self) -> str:
-        what = self.program_path.name if self.program_path else "an untitled program"
+        noun = self.kind.noun
+        if self.program_path is None:
+            what = f"an untitled {noun}"
+        elif self.kind is PROGRAM:
+            what = self.program_path.name
+        else:
+            what = f"the {noun} {self.program_path.name}"
         when = time.strftime("%Y-%m-%d %H:%M", time.localtime(self.time))
         s = "s" if self.edits != 1 else ""
         text = f"{self.edits} unsaved edit{s} to {what} from {when} (last: {self.label})"
@@ -390,10 +446,13 @@ def _read(path: Path, pointer: Path | None = None) -> tuple[Recovery | None, boo
             continue
         if obj.get("journal") == JOURNAL_MAGIC:
             header = obj
-        elif header is not None and isinstance(obj.get("program"), str):
-            last = obj
+        elif header is not None and isinstance(obj.get("text", obj.get("program")), str):
+            last = obj  # "program": what version 1 journals before D-H tables called the text
     if header is None or last is None:
         return None, False
+    kind = KINDS.get(header.get("kind", PROGRAM.name))
+    if kind is None:  # a newer tm-tui's kind: leave it for that version
+        return None, True
     prog = header.get("program_path")
     program_path = Path(prog) if prog else None
     current = _file_sha(program_path)
@@ -401,13 +460,14 @@ def _read(path: Path, pointer: Path | None = None) -> tuple[Recovery | None, boo
     rec = Recovery(
         journal_path=path,
         program_path=program_path,
-        text=last["program"],
+        text=last.get("text", last.get("program")),
         edits=int(last.get("n", 1)),
         label=str(last.get("label", "")),
         time=float(last.get("time", 0.0)),
         host=str(header.get("host", "")),
         base_changed=current != base,
         pointer=pointer,
+        kind=kind,
     )
     if program_path is not None and current is not None:
         try:
@@ -511,6 +571,8 @@ def recover_into(
             editor = None  # the file itself went bad: start from the recovered state alone
     if editor is None:
         editor = ProgramEditor(program, profile, path)
+        if path is not None:  # a save asks before it replaces a file that went bad meanwhile
+            editor.stamp = FileStamp.of(path)
         editor.mark_unsaved()
         if journal is not None:
             journal.attach(editor)
