@@ -148,7 +148,9 @@ async def test_every_preset_loads_and_the_open_dialog_picks_one():
             pane.load_chain(chain)
             assert pane.table.n == chain.n and pane.query_one(DHGrid).row_count == chain.n
             np.testing.assert_allclose(pane.table.tip, chain.fkine(pane.table.q_chain)[:3, 3])
-        await pilot.press("o")
+        await pilot.press("o")  # the presets loaded above are unsaved changes: asked first
+        assert "Unsaved changes to the D-H table" in app.screen.title_text
+        await pilot.press("d")
         await pilot.press("down", "down", "enter")  # the third entry: Planar 3R
         assert pane.table.name == "Planar 3R" and pane.table.n == 3
         await pilot.press("o", "end", "enter")  # the last entry: an empty table of 3 frames

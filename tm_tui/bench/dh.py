@@ -132,7 +132,7 @@ async def _pane_nudge_ms(count: int) -> float:
 
     class Host(App):
         def compose(self):
-            yield DHAssistPane(twelve_frames(), ascii=False)
+            yield DHAssistPane(twelve_frames(), ascii=False, journal=False)  # no files
             yield Footer()
 
         def on_mount(self):

@@ -15,16 +15,18 @@ from __future__ import annotations
 
 import math
 import re
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, replace
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
 from tm_tui.core.dh import CONVENTIONS, PRISMATIC, REVOLUTE, DHChain, DHLink
 from tm_tui.core.dhexport import ElementaryStep, elementary_steps, num
-from tm_tui.core.dhfile import MAX_LINKS, load_dh, save_dh
+from tm_tui.core.dhfile import MAX_LINKS, dumps_dh, load_dh
 from tm_tui.core.errors import TmTuiError
+from tm_tui.core.tomlio import UNCHECKED, FileStamp, atomic_write_text, same_file
 
 BUILD = "build"
 MOVE = "move"
@@ -54,6 +56,7 @@ MAX_ANGLE_DEG = 360.0
 MAX_LIMIT_DEG = 720.0
 DEFAULT_LIMITS = {REVOLUTE: (-180.0, 180.0), PRISMATIC: (0.0, 200.0)}
 UNDO_DEPTH = 200
+_EDIT = "an edit of the table"  # the journal's label of a change
 _ROUND = 9  # decimals kept: removes binary noise (177.8 + 1 - 1) without touching typed values
 
 
@@ -144,6 +147,19 @@ class _State:
 
 
 @dataclass(frozen=True)
+class DHChange:
+    """What a listener hears about one change of the table (its ``label`` names it)."""
+
+    label: str
+
+
+DHListener = Callable[[str, "DHChange | None", "DHTable"], None]
+"""Called with the kind of event ("edit", "undo", "redo", "saved"), the change (None for
+"saved") and the table: the same shape as a program editor's listeners, so one journal
+follows either."""
+
+
+@dataclass(frozen=True)
 class StepFrame:
     """One stage of the step-through, with the intermediate frame in base coordinates."""
 
@@ -155,6 +171,9 @@ class DHTable:
     """The editable table: rows, joint variables, convention, mode and active frame.
 
     ``revision`` grows with every change of content, so a view can tell when to redraw.
+    The table is a document too: ``path`` is its file (None: not saved yet), ``dirty`` says
+    whether it differs from what was opened or last saved (the joint variables are not in the
+    file, so moving a joint is not unsaved work), listeners (the journal) hear every change.
     """
 
     def __init__(
@@ -183,6 +202,11 @@ class DHTable:
         self._undo: list[tuple[_State, object]] = []
         self._redo: list[_State] = []
         self._cache: tuple[int, DHChain, np.ndarray] | None = None
+        self.path: Path | None = None
+        # the file as last read or written (UNCHECKED: not known, a save does not check)
+        self.stamp: Any = UNCHECKED
+        self._saved = self._content()
+        self._listeners: list[DHListener] = []
 
     # --- construction -------------------------------------------------------------------------
 
@@ -205,7 +229,63 @@ class DHTable:
     @classmethod
     def load(cls, path: Path | str) -> DHTable:
         """Open a D-H table file; a bad file raises ``DHFileError`` (path, line, key)."""
-        return cls.from_chain(load_dh(path))
+        stamp = FileStamp.of(path)  # before reading: a change in between makes a save ask
+        table = cls.from_chain(load_dh(path))
+        table.path, table.stamp = Path(path), stamp
+        return table
+
+    # --- the table as a document --------------------------------------------------------------
+
+    def _content(self) -> tuple:
+        return (self._rows, self._convention, self._name)
+
+    @property
+    def dirty(self) -> bool:
+        """True when the table differs from its file (or from what it started as)."""
+        return self._content() != self._saved
+
+    def file_text(self) -> str:
+        """The table as its file holds it."""
+        return dumps_dh(self.chain)
+
+    def subscribe(self, listener: DHListener) -> Callable[[], None]:
+        """Call ``listener`` after every change; returns a function that unsubscribes."""
+        self._listeners.append(listener)
+        return lambda: self._listeners.remove(listener)
+
+    def _emit(self, kind: str, change: DHChange | None) -> None:
+        for listener in list(self._listeners):
+            listener(kind, change, self)
+
+    def mark_saved(self, path: Path | str | None = None, stamp: Any = UNCHECKED) -> None:
+        """The table is what ``path`` (or its file) holds now (opened or saved)."""
+        if path is not None:
+            self.path = Path(path)
+        self.stamp = stamp
+        self._saved = self._content()
+        self._emit("saved", None)
+
+    def mark_unsaved(self, stamp: Any = UNCHECKED) -> None:
+        """The table in memory is not what its file holds (work recovered from a journal
+        without the file to go back to); ``stamp``: that file now (None: there is none)."""
+        self.stamp = stamp
+        self._saved = None
+
+    def save(self, path: Path | str | None = None, *, replace: bool = False) -> Path:
+        """Atomic save as a tm-tui D-H table file (joint variables are not saved).
+
+        Its own file is overwritten only if it is still what this table read or last wrote,
+        another file only if it does not exist yet, unless ``replace``; otherwise
+        ``StaleFileError`` and nothing is written.
+        """
+        target = Path(path) if path is not None else self.path
+        if target is None:
+            raise DHEditError("this table has no file yet: give a path to save it to")
+        own = self.path is not None and same_file(target, self.path)
+        expect = UNCHECKED if replace else (self.stamp if own else None)
+        stamp = atomic_write_text(target, self.file_text(), expect=expect)
+        self.mark_saved(target, stamp)
+        return target
 
     # --- reading ------------------------------------------------------------------------------
 
@@ -334,6 +414,7 @@ class DHTable:
         self._redo.append(self._state())
         self._restore(state)
         self._removed = []  # the stash would duplicate frames the undo brought back
+        self._emit("undo", DHChange(_EDIT))
         return "undone"
 
     def redo(self) -> str:
@@ -344,6 +425,7 @@ class DHTable:
         self._undo.append((self._state(), None))
         self._restore(state)
         self._removed = []
+        self._emit("redo", DHChange(_EDIT))
         return "redone"
 
     def _check_unlocked(self, state: _State, what: str) -> None:
@@ -391,6 +473,7 @@ class DHTable:
             self._name = name
         self.active = min(self.active, self.n - 1)
         self.revision += 1
+        self._emit("edit", DHChange(_EDIT))
 
     # --- selection and modes ------------------------------------------------------------------
 
@@ -629,10 +712,6 @@ class DHTable:
         self._removed = []
         self.active = 0
         return f"{chain.name or 'D-H table'}: {chain.n} frames, {chain.convention} convention"
-
-    def save(self, path: Path | str) -> None:
-        """Atomic save as a tm-tui D-H table file (joint variables are not saved)."""
-        save_dh(self.chain, path)
 
     # --- helpers ------------------------------------------------------------------------------
 

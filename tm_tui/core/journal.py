@@ -259,11 +259,14 @@ class Journal:
         """Append the program as it is after ``label``, durably (fsync) before returning."""
         self.record_text(dumps_program(program), label)
 
-    def record_text(self, text: str, label: str) -> None:
+    def record_text(self, text: str, label: str, *, force: bool = False) -> None:
         """Append the document's file text after ``label``, durably (fsync) before returning;
-        nothing when the text is what the last record holds."""
-        if text == self._last and self._fd is not None:
-            return
+        nothing (unless ``force``) when the text is what the file or the last record holds."""
+        if not force:
+            if self._fd is None and self._base is not None and _sha(text.encode()) == self._base:
+                return  # still what the file holds (a D-H joint moved): nothing to keep yet
+            if text == self._last and self._fd is not None:
+                return
         self._seq += 1
         line = _line({"n": self._seq, "time": time.time(), "label": label, "text": text})
         try:
@@ -344,26 +347,27 @@ class Journal:
     # --- wiring to an editor ------------------------------------------------------------------
 
     def attach(
-        self, editor: ProgramEditor, on_problem: Callable[[str], None] | None = None
+        self, document, on_problem: Callable[[str], None] | None = None
     ) -> Callable[[], None]:
-        """Record every change of ``editor``; clear the journal when it saves.
+        """Record every change of ``document`` (a ``ProgramEditor`` or a ``DHTable``: both
+        have ``path``, ``file_text()`` and ``subscribe``); clear the journal when it saves.
 
         A failing write never undoes the user's edit: it sets ``problem`` and calls
         ``on_problem`` so the UI can warn that the work is not being journaled.
         """
 
-        def listen(kind: str, change, program: Program) -> None:
+        def listen(kind: str, change, _document) -> None:
             if kind == "saved":
-                self.saved(editor.path, dumps_program(program))
+                self.saved(document.path, document.file_text())
                 return
             label = change.label if kind == "edit" else f"{kind} {change.label}"
             try:
-                self.record(program, label)
+                self.record_text(document.file_text(), label)
             except JournalError as exc:
                 if on_problem is not None:
                     on_problem(str(exc))
 
-        return editor.subscribe(listen)
+        return document.subscribe(listen)
 
 
 # --- recovery ----------------------------------------------------------------------------------
@@ -465,7 +469,7 @@ def _read(path: Path, pointer: Path | None = None) -> tuple[Recovery | None, boo
         label=str(last.get("label", "")),
         time=float(last.get("time", 0.0)),
         host=str(header.get("host", "")),
-        base_changed=current != base,
+        base_changed=program_path is not None and current != base,
         pointer=pointer,
         kind=kind,
     )

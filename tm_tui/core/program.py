@@ -54,6 +54,7 @@ from tm_tui.core.tomlio import (
     key_line,
     parse_toml,
     read_toml,
+    same_file,
 )
 
 PROGRAM_FORMAT = "tm-tui-program"
@@ -555,13 +556,6 @@ def program_csv(program: Program, arm, statuses: Sequence[str] | None = None) ->
     return buf.getvalue()
 
 
-def _same_file(a: Path, b: Path) -> bool:
-    try:
-        return a.resolve() == b.resolve()
-    except OSError:
-        return a == b
-
-
 # --- editing with undo/redo --------------------------------------------------------------------
 
 
@@ -640,6 +634,10 @@ class ProgramEditor:
     def saved_program(self) -> Program | None:
         return self._saved
 
+    def file_text(self) -> str:
+        """The program as its file holds it."""
+        return dumps_program(self.program)
+
     @property
     def can_undo(self) -> bool:
         return bool(self._undo)
@@ -715,7 +713,7 @@ class ProgramEditor:
         target = Path(path) if path is not None else self.path
         if target is None:
             raise ProgramEditError("this program has no file yet: give a path to save it to")
-        own = self.path is not None and _same_file(target, self.path)
+        own = self.path is not None and same_file(target, self.path)
         expect = UNCHECKED if replace else (self.stamp if own else None)
         self.stamp = save_program(self.program, target, self.profile, expect=expect)
         self.mark_saved(target)

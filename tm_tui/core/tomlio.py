@@ -193,6 +193,14 @@ class FileStamp:
         return other is not None and other.sha256 == self.sha256
 
 
+def same_file(a: Path | str, b: Path | str) -> bool:
+    """True when two paths name the same file (after following links)."""
+    try:
+        return Path(a).resolve() == Path(b).resolve()
+    except OSError:
+        return Path(a) == Path(b)
+
+
 # ``expect`` for a write that need not check what is on disk (a new export, a file the user
 # just chose to replace)
 UNCHECKED: Any = object()

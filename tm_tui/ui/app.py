@@ -242,14 +242,10 @@ class TmTuiApp(App[int]):
         message.fn()
 
     async def action_quit(self) -> None:
-        if self.session.unsaved_changes():  # the open program: save, discard or keep for later
-            from tm_tui.ui.waypoint_files import ask_unsaved
+        # every pane's unsaved work (program, D-H table): save, discard or keep for later
+        from tm_tui.ui.unsaved_work import ask_each, unsaved_work_of
 
-            pane = self.tab_widget("waypoints")
-            save = (lambda: pane.save(then=self._quit)) if pane is not None else self._quit
-            ask_unsaved(self, "quit", save, self._quit, keep=self._quit)
-            return
-        self._quit()
+        ask_each(self, "quit", unsaved_work_of(self), self._quit)
 
     def _quit(self) -> None:
         if self.controller is not None:

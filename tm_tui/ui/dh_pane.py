@@ -36,7 +36,7 @@ from tm_tui.core.dhexport import (
 )
 from tm_tui.core.dhfile import load_dh
 from tm_tui.core.dhtable import BUILD, COLUMNS, MAX_FRAMES, MOVE, DHEditError, DHTable
-from tm_tui.core.errors import DHFileError
+from tm_tui.core.errors import DHFileError, TmTuiError
 from tm_tui.core.presets import load_preset
 from tm_tui.core.tomlio import atomic_write_text
 from tm_tui.ui.dh_grid import DHGrid
@@ -403,6 +403,7 @@ class DHAssistPane(Widget):
         table: DHTable | None = None,
         *,
         ascii: bool | None = None,
+        journal: bool = True,
         name: str | None = None,
         id: str | None = None,
         classes: str | None = None,
@@ -415,7 +416,11 @@ class DHAssistPane(Widget):
         self.step = 0  # 0: off; 1..4: the step-through of the active frame
         self.panel = "matrices"  # or "params"
         self.layout_choice: str | None = None  # None: by size; else one of LAYOUTS
-        self.path: Path | None = None  # the file last opened or saved
+        self._journaled = journal  # False: edits are not journaled (a benchmark's table)
+        self._journal = None  # the table's edit journal (core.journal), once mounted
+        self._unjournal = None  # stops the journal following the table
+        self._after_save = None  # what to do once the edit line's save has succeeded
+        self._replace_ok: Path | None = None  # another file the user said to replace
         self._box = None
         self._column = COLUMNS.index("a")  # the selected parameter
         self._editing: tuple | None = None  # what the edit bar is typing
@@ -459,7 +464,11 @@ class DHAssistPane(Widget):
             grid.headers = [_ascii(h) for h in grid.headers]
         self._changed(new_table=True)
         self.say("D-H Assist: arrows pick a frame and a parameter, +/- nudge it, Enter types it")
+        self._journal_table()
         self.call_after_refresh(self._claim_focus)
+
+    def on_unmount(self) -> None:
+        self._end_journal(keep=True)  # unsaved edits stay journaled, offered at the next start
 
     def _claim_focus(self) -> None:
         # the app mounts hidden panes after its first frame: when the tab was chosen before
@@ -764,7 +773,10 @@ class DHAssistPane(Widget):
             return
         self._open_editbar(("frames",), f"total frames (1-{MAX_FRAMES}):", str(self.table.n))
 
-    def action_save(self) -> None:
+    def action_save(self, then=None) -> None:
+        """Ask for the file name on the edit line (the table's own file typed in); ``then()``
+        once saved."""
+        self._after_save = then
         default = self.path or Path(f"{_slug(self.table.name)}.toml")
         self._open_editbar(("save",), "save D-H table as:", str(default))
 
@@ -824,7 +836,7 @@ class DHAssistPane(Widget):
             else:
                 ok = self._try(self.table.set_frame_count, frames)
         elif kind == "save":
-            ok = self.save_to(text.strip())
+            ok = self.save_to(text.strip(), then=self._after_save)
         elif kind == "export":
             ok = self.export_to(text.strip())
         if ok:
@@ -833,7 +845,17 @@ class DHAssistPane(Widget):
 
     # --- files ------------------------------------------------------------------------------------
 
-    def save_to(self, path_text: str) -> bool:
+    @property
+    def path(self) -> Path | None:
+        """The table's file (None: a preset or a new table, not saved yet)."""
+        return self.table.path
+
+    def save_to(self, path_text: str, then=None, *, replace: bool = False) -> bool:
+        """Save the table to ``path_text``; True when the edit line is done (saved, or the
+        question about a file changed on disk is asked). Another existing file is replaced
+        only after a second Enter; nothing is half-written."""
+        from tm_tui.core.tomlio import StaleFileError, same_file
+
         if not path_text:
             self.say("type a file name", error=True)
             return False
@@ -844,13 +866,159 @@ class DHAssistPane(Widget):
                 if path.suffix
                 else path.with_suffix(".toml")
             )
+        if path.is_dir():
+            self.say(f"{path} is a folder: type a file name", error=True)
+            return False
+        replace = replace or self._replace_ok == path
+        self._replace_ok = None
         try:
-            self.table.save(path)
+            self.table.save(path, replace=replace)
+        except StaleFileError as exc:
+            if self.path is not None and same_file(path, self.path):
+                self._ask_stale(exc, path, then)
+                return True
+            self._replace_ok = path
+            self.say(f"{path.name} exists: press Enter again to replace it", error=True)
+            return False
         except OSError as exc:
             self.say(f"{path}: not saved ({exc.strerror or exc}); nothing was overwritten", True)
             return False
-        self.path = path
         self.say(f"saved {path} ({self.table.n} frames)")
+        if then is not None:
+            then()
+        return True
+
+    def _ask_stale(self, exc, path: Path, then) -> None:
+        from tm_tui.ui.unsaved_work import ask_stale
+
+        self._close_editbar()
+        ask_stale(
+            self.app,
+            str(exc),
+            overwrite=lambda: self.save_to(str(path), then, replace=True),
+            save_as=lambda: self.action_save(then),
+            reload=self._reload,
+            cancelled=lambda: self.say(
+                "not saved: the file on disk is as the other session left it"
+            ),
+        )
+
+    def _reload(self) -> None:
+        """Open the table's file again as it is on disk; this session's version stays in its
+        journal, released (recoverable: tm-tui recover, the offer at the next start)."""
+        from tm_tui.core.tomlio import FileStamp
+
+        path = self.path
+        stamp = FileStamp.of(path)
+        try:
+            chain = load_dh(path)
+        except DHFileError as exc:
+            self.say(f"not reloaded: {exc}; your version is still open", error=True)
+            return
+        if self._journal is not None:
+            try:
+                self._journal.record_text(
+                    self.table.file_text(), "kept when the file changed on disk", force=True
+                )
+            except TmTuiError as exc:
+                self.say(f"not reloaded: {exc}", error=True)
+                return
+        self._end_journal(keep=True, force=True)
+        self._open_document(chain, path, stamp)
+        self.say(
+            f"reloaded {path} as it is on disk; your version is kept for recovery "
+            "(tm-tui recover, or the offer at the next start)"
+        )
+
+    # --- the table's journal and unsaved work -------------------------------------------------
+
+    def _journal_table(self) -> None:
+        """A journal follows the table from what it holds now (its file, or a preset)."""
+        if not self._journaled:
+            return
+        from tm_tui.core.journal import DH_TABLE, Journal
+
+        t = self.table
+        self._journal = Journal(t.path, kind=DH_TABLE, base_text=None if t.path else t.file_text())
+        self._unjournal = self._journal.attach(t, lambda text: self.say(text, error=True))
+
+    def _end_journal(self, *, keep: bool, force: bool = False) -> None:
+        """Stop journaling: the journal is kept when the table has unsaved edits and ``keep``
+        (or ``force``), removed otherwise."""
+        if self._unjournal is not None:
+            self._unjournal()
+            self._unjournal = None
+        journal, self._journal = self._journal, None
+        if journal is not None:
+            if keep and (force or self.table.dirty):
+                journal.close()
+            else:
+                journal.discard()
+
+    def _open_document(self, chain, path: Path | None, stamp=None) -> None:
+        """Make ``chain`` the table's content as a document: that file (or none), saved."""
+        from tm_tui.core.tomlio import UNCHECKED
+
+        self._end_journal(keep=True)
+        self.load_chain(chain)
+        self.table.path = path
+        self.table.mark_saved(stamp=UNCHECKED if stamp is None else stamp)
+        self._journal_table()
+        self._update_status()
+
+    def unsaved_work(self):
+        """The table when it has unsaved changes (for the question at quit), else None."""
+        from tm_tui.ui.unsaved_work import UnsavedWork
+
+        if not self.table.dirty:
+            return None
+        return UnsavedWork(
+            what=f"the D-H table {self.path}" if self.path else "the D-H table (not saved yet)",
+            tab="dh",
+            save=self.save_then,
+            discard=lambda: self._end_journal(keep=False),
+        )
+
+    def save_then(self, then) -> None:
+        """Save to the table's file (asking for a name the first time); ``then()`` after."""
+        if self.path is None:
+            self.action_save(then)
+        else:
+            self.save_to(str(self.path), then)
+
+    def restore_recovery(self, rec) -> bool:
+        """Put a crashed session's unsaved table back (an undoable change over its file as it
+        is now); the old journal goes once the new one holds the work."""
+        from tm_tui.core.tomlio import FileStamp
+
+        try:
+            chain = rec.check(None)
+        except TmTuiError as exc:
+            self.say(f"cannot restore it: {exc}; it is kept (tm-tui recover lists it)", True)
+            return False
+        path = rec.program_path
+        base = None
+        if path is not None and path.exists():
+            stamp = FileStamp.of(path)
+            try:
+                base = load_dh(path)
+            except DHFileError:
+                base = None
+        if base is not None:
+            self._open_document(base, path, stamp)
+        else:
+            self._end_journal(keep=True)
+            self.load_chain(chain)
+            self.table.path = path
+            self.table.mark_unsaved(FileStamp.of(path) if path is not None else None)
+            self._journal_table()
+        self.load_chain(chain)  # journaled by the new journal
+        if self._journal is not None and self._journal.path is None:
+            self._journal.record_text(self.table.file_text(), "recover unsaved work", force=True)
+        rec.discard()
+        self.say(
+            f"restored the unsaved D-H table {'to ' + str(path) if path else ''}; ctrl+s saves it"
+        )
         return True
 
     def export_to(self, path_text: str) -> bool:
@@ -879,31 +1047,40 @@ class DHAssistPane(Widget):
 
     def action_open(self) -> None:
         from tm_tui.ui.dh_dialogs import DHOpenScreen
+        from tm_tui.ui.unsaved_work import ask_unsaved
 
-        self.app.push_screen(DHOpenScreen(self.table.n), self._opened)
+        def ask() -> None:
+            self.app.push_screen(DHOpenScreen(self.table.n), self._opened)
+
+        work = self.unsaved_work()
+        if work is None:
+            ask()
+        else:
+            ask_unsaved(self.app, "open another table", work, ask)
 
     def _opened(self, choice) -> None:
         if choice is None:
             return
         if choice.kind == "preset":
-            self.load_chain(load_preset(choice.value))
+            self._open_document(load_preset(choice.value), None)
         elif choice.kind == "empty":
             # undoable like a preset: u brings back the table that was there
-            self.load_chain(DHTable.empty(choice.frames, self.table.convention).chain)
-            self.path = None
+            self._open_document(DHTable.empty(choice.frames, self.table.convention).chain, None)
             self.say(f"empty table, {choice.frames} frames: Enter types a value, +/- nudges it")
         else:
             self.open_file(choice.value)
 
     def open_file(self, path_text: str) -> bool:
+        from tm_tui.core.tomlio import FileStamp
+
         path = Path(path_text).expanduser()
+        stamp = FileStamp.of(path) if path.is_file() else None  # before reading it
         try:
             chain = load_dh(path)
         except DHFileError as exc:
             self.say(f"not opened: {exc}", error=True)  # the table is unchanged
             return False
-        self.load_chain(chain)
-        self.path = path
+        self._open_document(chain, path, stamp)
         return True
 
     def load_chain(self, chain) -> None:

@@ -84,35 +84,26 @@ class ProgramFiles:
     def _ask_stale(self, exc, then) -> None:
         """The file changed on disk since: overwrite it, save elsewhere, or reload it (this
         session's version is kept as a recoverable journal). Esc: nothing is written."""
-        from tm_tui.ui.file_dialogs import Choice, ConfirmScreen
+        from tm_tui.ui.unsaved_work import ask_stale
 
-        def answered(answer: str | None) -> None:
-            if answer == "overwrite":
-                self.save(then=then, replace=True)
-            elif answer == "save_as":
-                self.action_save_as(then=then)
-            elif answer == "reload":
-                try:
-                    self.session.reload_program()
-                except (TmTuiError, OSError) as err:
-                    self.say(f"not reloaded: {explain(err)}; your version is still open", "error")
-                    return
-                self._select = 0
-                self._sync()
-            else:
-                self.say("not saved: the file on disk is as the other session left it")
+        def reload() -> None:
+            try:
+                self.session.reload_program()
+            except (TmTuiError, OSError) as err:
+                self.say(f"not reloaded: {explain(err)}; your version is still open", "error")
+                return
+            self._select = 0
+            self._sync()
 
-        self.app.push_screen(
-            ConfirmScreen(
-                "The file changed on disk",
-                f"{exc}. Saving now would throw those changes away.",
-                [
-                    Choice("o", "overwrite it", "overwrite"),
-                    Choice("a", "save as another file", "save_as"),
-                    Choice("r", "reload it (yours kept for recovery)", "reload"),
-                ],
+        ask_stale(
+            self.app,
+            str(exc),
+            overwrite=lambda: self.save(then=then, replace=True),
+            save_as=lambda: self.action_save_as(then=then),
+            reload=reload,
+            cancelled=lambda: self.say(
+                "not saved: the file on disk is as the other session left it"
             ),
-            answered,
         )
 
     def action_save_as(self, then=None) -> None:
@@ -186,12 +177,30 @@ class ProgramFiles:
 
     def _unless_unsaved(self, doing: str, then) -> None:
         """Run ``then()`` now, or after asking what to do with unsaved changes."""
+        from tm_tui.ui.unsaved_work import ask_unsaved
+
         if self._busy(doing):
             return
-        if not self.session.unsaved_changes():
+        work = self.unsaved_work()
+        if work is None:
             then()
             return
-        ask_unsaved(self.app, doing, lambda: self.save(then=then), then)
+        ask_unsaved(self.app, doing, work, then)
+
+    def unsaved_work(self):
+        """The open program when it has unsaved changes (for the questions at quit and
+        before opening another), else None."""
+        from tm_tui.ui.unsaved_work import UnsavedWork
+
+        s = self.app.session
+        if not s.unsaved_changes():
+            return None
+        return UnsavedWork(
+            what=f"the program {s.editor.path}" if s.editor.path else "the untitled program",
+            tab="waypoints",
+            save=lambda then: self.save(then=then),
+            discard=lambda: s.end_program(keep_unsaved=False),
+        )
 
     def action_rename(self) -> None:
         from tm_tui.ui.file_dialogs import AskScreen
@@ -265,9 +274,14 @@ class ProgramFiles:
             self.app.push_screen(RecoveryScreen(found), self._restore)
 
     def _restore(self, rec) -> None:
-        from tm_tui.core.journal import Journal, recover_into
+        from tm_tui.core.journal import PROGRAM, Journal, recover_into
 
         if rec is None:
+            return
+        if rec.kind is not PROGRAM:  # a D-H table: D-H Assist takes it back
+            pane = self.app.tab_widget("dh")
+            if pane is not None and pane.restore_recovery(rec):
+                self.app.action_show_tab("dh")
             return
         s = self.session
         s.end_program()
@@ -296,36 +310,6 @@ class ProgramFiles:
                 "ctrl+s saves them"
             )
         self.app.action_show_tab("waypoints")
-
-
-def ask_unsaved(app, doing: str, save, discard, keep=None) -> None:
-    """Ask what to do with unsaved changes before ``doing``: save (then go on), discard them,
-    keep them for later (the journal stays: offered again at the next start), or cancel."""
-    from tm_tui.ui.file_dialogs import Choice, ConfirmScreen
-
-    s = app.session
-    what = str(s.editor.path) if s.editor.path else "the untitled program"
-    choices = [Choice("s", "save", "save"), Choice("d", "discard the changes", "discard")]
-    if keep is not None:
-        choices.append(Choice("k", "keep them for next time", "keep"))
-
-    def answered(answer: str | None) -> None:
-        if answer == "save":
-            save()
-        elif answer == "discard":
-            s.end_program(keep_unsaved=False)
-            discard()
-        elif answer == "keep" and keep is not None:
-            keep()
-
-    app.push_screen(
-        ConfirmScreen(
-            f"Unsaved changes to {what}",
-            f"Before you {doing}: save them, or throw them away?",
-            choices,
-        ),
-        answered,
-    )
 
 
 def _rel(path: str) -> str:
