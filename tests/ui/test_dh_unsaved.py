@@ -124,3 +124,35 @@ async def test_a_table_changed_on_disk_is_not_overwritten_and_reload_keeps_mine(
         (rec,) = find_all_recoverable(state_folder=journal_folder)
         assert rec.kind is DH_TABLE and rec.base_changed
         assert rec.check(None).links[0].a == 444
+
+
+async def test_a_crashed_sessions_table_comes_back_over_its_file_and_undo_returns_to_it(
+    journal_folder, tmp_path
+):
+    from tm_tui.core.dhtable import DHTable
+    from tm_tui.core.journal import Journal
+
+    path = tmp_path / "arm.toml"
+    save_dh(load_preset("planar2r"), path)
+    crashed = DHTable.load(path)
+    journal = Journal(path, kind=DH_TABLE)
+    journal.attach(crashed)
+    crashed.set_cell(1, "a", "555")
+    journal.close()  # what a kill leaves
+    app = TmTuiApp(connect=False)
+    async with app.run_test(size=(80, 24)) as pilot:
+        await pilot.pause()
+        await pilot.pause()
+        assert isinstance(app.screen, RecoveryScreen)
+        assert "the D-H table arm.toml" in app.screen.found[0].summary()
+        await pilot.press("enter")
+        await pilot.pause()
+        pane = app.query_one(DHAssistPane)
+        assert pane.table.chain == crashed.chain and pane.table.dirty
+        assert pane.path == path and str(path) in pane.message
+        await pilot.press("f3", "u")  # undo: the file as it is on disk
+        assert pane.table.chain == load_dh(path) and not pane.table.dirty
+        await pilot.press("U")
+        await pilot.press("ctrl+s", "enter")
+        assert load_dh(path) == crashed.chain
+    assert find_all_recoverable(state_folder=journal_folder) == []

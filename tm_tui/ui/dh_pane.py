@@ -1013,12 +1013,16 @@ class DHAssistPane(Widget):
             self.table.mark_unsaved(FileStamp.of(path) if path is not None else None)
             self._journal_table()
         self.load_chain(chain)  # journaled by the new journal
-        if self._journal is not None and self._journal.path is None:
-            self._journal.record_text(self.table.file_text(), "recover unsaved work", force=True)
-        rec.discard()
-        self.say(
-            f"restored the unsaved D-H table {'to ' + str(path) if path else ''}; ctrl+s saves it"
-        )
+        journal = self._journal
+        if journal is not None and journal.path is None:  # the edit left the text as it was
+            try:
+                journal.record_text(self.table.file_text(), "recover unsaved work", force=True)
+            except TmTuiError:
+                pass  # journal.problem says why; the old journal stays
+        if journal is not None and journal.path is not None and journal.problem is None:
+            rec.discard()  # the work is safe in this session's journal now
+        what = f"the unsaved edits to {path}" if path else "the unsaved D-H table"
+        self.say(f"restored {what}; ctrl+s saves it")
         return True
 
     def export_to(self, path_text: str) -> bool:
