@@ -28,7 +28,7 @@ def table_file(tmp_path):
     return path
 
 
-def test_every_edit_is_on_disk_when_it_returns(table_file, tmp_path):
+def test_the_journal_holds_every_edit_and_gives_the_table_back(table_file, tmp_path):
     table = DHTable.load(table_file)
     journal = Journal(table.path, kind=DH_TABLE, state_folder=tmp_path / "state")
     journal.attach(table)

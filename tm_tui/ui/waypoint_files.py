@@ -1,5 +1,6 @@
 """The Waypoints pane's files: new, open, save, save as (and CSV), the program's name and
-default speed, the recovery offer at start, and the question about unsaved changes.
+default speed, the recovery offer at start (programs and D-H tables), and the program as
+unsaved work (the questions themselves are in ``ui.unsaved_work``, shared with D-H Assist).
 
 Mixed into ``WaypointsPane`` (it uses the pane's session, grid and messages). The dialogs are
 in ``ui.file_dialogs``; the program, its file and its journal in the session.
