@@ -156,3 +156,15 @@ async def test_a_crashed_sessions_table_comes_back_over_its_file_and_undo_return
         await pilot.press("ctrl+s", "enter")
         assert load_dh(path) == crashed.chain
     assert find_all_recoverable(state_folder=journal_folder) == []
+
+
+async def test_saving_a_table_over_another_existing_file_takes_a_second_enter(tmp_path):
+    other = tmp_path / "other.toml"
+    other.write_text("# someone's notes\n")
+    app = TmTuiApp(connect=False)
+    async with app.run_test(size=(80, 24)) as pilot:
+        pane = await dh_pane(app, pilot)
+        pane.action_save()
+        assert not pane.submit(str(other)) and "press Enter again" in pane.message
+        assert other.read_text() == "# someone's notes\n"
+        assert pane.submit(str(other)) and load_dh(other) == pane.table.chain
