@@ -1,5 +1,6 @@
 """The Waypoints pane's files: new, open, save, save as (and CSV), the program's name and
-default speed, the recovery offer at start, and the question about unsaved changes.
+default speed, the recovery offer at start (programs and D-H tables), and the program as
+unsaved work (the questions themselves are in ``ui.unsaved_work``, shared with D-H Assist).
 
 Mixed into ``WaypointsPane`` (it uses the pane's session, grid and messages). The dialogs are
 in ``ui.file_dialogs``; the program, its file and its journal in the session.
@@ -61,19 +62,50 @@ class ProgramFiles:
     def action_save(self) -> None:
         self.save(then=None)
 
-    def save(self, then=None) -> None:
-        """Save to the program's file (asking for one the first time); ``then()`` after."""
+    def save(self, then=None, *, replace: bool = False) -> None:
+        """Save to the program's file (asking for one the first time); ``then()`` after. When
+        the file changed on disk since this session read or wrote it, ask first."""
+        from tm_tui.core.tomlio import StaleFileError
+
         if self.session.editor.path is None:
             self.action_save_as(then=then)
             return
         try:
-            self.session.save_program()
+            self.session.save_program(replace=replace)
+        except StaleFileError as exc:
+            self._ask_stale(exc, then)
+            return
         except (TmTuiError, OSError) as exc:
             self.say(f"not saved: {explain(exc)}; the file is as it was", "error")
             return
         self._sync()
         if then is not None:
             then()
+
+    def _ask_stale(self, exc, then) -> None:
+        """The file changed on disk since: overwrite it, save elsewhere, or reload it (this
+        session's version is kept as a recoverable journal). Esc: nothing is written."""
+        from tm_tui.ui.unsaved_work import ask_stale
+
+        def reload() -> None:
+            try:
+                self.session.reload_program()
+            except (TmTuiError, OSError) as err:
+                self.say(f"not reloaded: {explain(err)}; your version is still open", "error")
+                return
+            self._select = 0
+            self._sync()
+
+        ask_stale(
+            self.app,
+            str(exc),
+            overwrite=lambda: self.save(then=then, replace=True),
+            save_as=lambda: self.action_save_as(then=then),
+            reload=reload,
+            cancelled=lambda: self.say(
+                "not saved: the file on disk is as the other session left it"
+            ),
+        )
 
     def action_save_as(self, then=None) -> None:
         from tm_tui.ui.file_dialogs import PathScreen
@@ -111,9 +143,12 @@ class ProgramFiles:
             return "end the name with .toml (a program) or .csv (the grid as a table)"
         if not path.parent.is_dir():
             return f"there is no folder {path.parent}"
+        from tm_tui.core.tomlio import StaleFileError
+
         own = self.session.editor.path
         same = own is not None and path.resolve() == own.resolve()
-        if path.exists() and not same and getattr(self, "_overwrite_ok", None) != path:
+        confirmed = getattr(self, "_overwrite_ok", None) == path
+        if path.exists() and not same and not confirmed:
             self._overwrite_ok = path
             return f"{path.name} exists: press Enter again to replace it"
         self._overwrite_ok = None
@@ -124,7 +159,10 @@ class ProgramFiles:
             s = self.session
             if s.editor.path is None and s.program.name == "untitled":
                 s.editor.rename(path.stem)  # an untitled program takes its file's name
-            s.save_program(path)
+            s.save_program(path, replace=confirmed)
+        except StaleFileError as exc:  # changed (or created) by someone else meanwhile
+            self._overwrite_ok = path
+            return f"{exc}: press Enter again to replace it"
         except (TmTuiError, OSError) as exc:
             return f"not saved: {explain(exc)}"
         return None
@@ -140,12 +178,30 @@ class ProgramFiles:
 
     def _unless_unsaved(self, doing: str, then) -> None:
         """Run ``then()`` now, or after asking what to do with unsaved changes."""
+        from tm_tui.ui.unsaved_work import ask_unsaved
+
         if self._busy(doing):
             return
-        if not self.session.unsaved_changes():
+        work = self.unsaved_work()
+        if work is None:
             then()
             return
-        ask_unsaved(self.app, doing, lambda: self.save(then=then), then)
+        ask_unsaved(self.app, doing, work, then)
+
+    def unsaved_work(self):
+        """The open program when it has unsaved changes (for the questions at quit and
+        before opening another), else None."""
+        from tm_tui.ui.unsaved_work import UnsavedWork
+
+        s = self.app.session
+        if not s.unsaved_changes():
+            return None
+        return UnsavedWork(
+            what=f"the program {s.editor.path}" if s.editor.path else "the untitled program",
+            tab="waypoints",
+            save=lambda then: self.save(then=then),
+            discard=lambda: s.end_program(keep_unsaved=False),
+        )
 
     def action_rename(self) -> None:
         from tm_tui.ui.file_dialogs import AskScreen
@@ -219,9 +275,14 @@ class ProgramFiles:
             self.app.push_screen(RecoveryScreen(found), self._restore)
 
     def _restore(self, rec) -> None:
-        from tm_tui.core.journal import Journal, recover_into
+        from tm_tui.core.journal import PROGRAM, Journal, recover_into
 
         if rec is None:
+            return
+        if rec.kind is not PROGRAM:  # a D-H table: D-H Assist takes it back
+            pane = self.app.tab_widget("dh")
+            if pane is not None and pane.restore_recovery(rec):
+                self.app.action_show_tab("dh")
             return
         s = self.session
         s.end_program()
@@ -250,36 +311,6 @@ class ProgramFiles:
                 "ctrl+s saves them"
             )
         self.app.action_show_tab("waypoints")
-
-
-def ask_unsaved(app, doing: str, save, discard, keep=None) -> None:
-    """Ask what to do with unsaved changes before ``doing``: save (then go on), discard them,
-    keep them for later (the journal stays: offered again at the next start), or cancel."""
-    from tm_tui.ui.file_dialogs import Choice, ConfirmScreen
-
-    s = app.session
-    what = str(s.editor.path) if s.editor.path else "the untitled program"
-    choices = [Choice("s", "save", "save"), Choice("d", "discard the changes", "discard")]
-    if keep is not None:
-        choices.append(Choice("k", "keep them for next time", "keep"))
-
-    def answered(answer: str | None) -> None:
-        if answer == "save":
-            save()
-        elif answer == "discard":
-            s.end_program(keep_unsaved=False)
-            discard()
-        elif answer == "keep" and keep is not None:
-            keep()
-
-    app.push_screen(
-        ConfirmScreen(
-            f"Unsaved changes to {what}",
-            f"Before you {doing}: save them, or throw them away?",
-            choices,
-        ),
-        answered,
-    )
 
 
 def _rel(path: str) -> str:
