@@ -208,3 +208,69 @@ def test_disconnect_drops_live_link(session):
     session.set_live_link(True)
     session.set_connection(Connection("port", "/dev/ttyUSB0", ArmState.ERROR, "unplugged"))
     assert not session.live_link
+
+
+# --- typed targets -------------------------------------------------------------------------
+
+
+def test_typed_cartesian_target_keeps_what_is_not_typed(session):
+    assert session.set_target(300, 20, 150, -45, 10)
+    assert session.go_to_typed("z=100 pitch=-90 grip=25"), session.target.reason
+    p = session.pose
+    assert (p.x, p.y, p.z) == pytest.approx((300, 20, 100), abs=1e-6)
+    assert math.degrees(p.pitch) == pytest.approx(-90) and math.degrees(p.roll) == pytest.approx(10)
+    assert session.grip_mm == 25 and session.target.ok
+
+
+def test_typed_joint_target_keeps_the_other_joints(session):
+    session.jog_joint(0, 20.0)
+    assert session.go_to_typed("q2=30 q3=-60 grip=25"), session.target.reason
+    assert session.q_deg == pytest.approx((20, 30, -60, 0, 0)) and session.grip_mm == 25
+
+
+def test_typed_unreachable_target_says_what_a_jog_says():
+    jogged, typed = Session(), Session()
+    jogged.set_target(440, 0, 195, 0, 0)
+    jogged.jog_axis("x", 50)
+    q_before = typed.q
+    assert not typed.go_to_typed("x=490 y=0 z=195 pitch=0")
+    assert typed.target.status is TargetStatus.UNREACHABLE
+    assert typed.target.reason == jogged.target.reason and "too far" in typed.target.reason
+    assert typed.q == q_before and typed.message.level == "warning"
+
+
+def test_typed_colliding_target_is_red(session):
+    q_before = session.q
+    assert not session.go_to_typed("x=300 y=0 z=3 pitch=-90")
+    assert session.target.status is TargetStatus.COLLISION and "table" in session.target.reason
+    assert session.q == q_before and session.message.level == "error"
+
+
+def test_a_typed_cartesian_target_is_checked_with_the_typed_grip():
+    from tm_tui.core.safety import check_pose
+
+    grips = []
+
+    def check(profile, q_deg, grip_mm):
+        grips.append(grip_mm)
+        return check_pose(profile, q_deg, grip_mm)
+
+    session = Session(check=check)
+    assert session.go_to_typed("x=300 z=100 pitch=-90 grip=30")
+    assert grips and set(grips) == {30}  # never the old grip (0) for the new pose
+
+
+def test_typed_values_out_of_range_are_refused_with_the_range(session):
+    assert not session.go_to_typed("q2=150")
+    assert session.target.status is TargetStatus.LIMIT
+    assert "shoulder would be 150.0 deg, outside its range -35..144" in session.target.reason
+    assert not session.go_to_typed("grip=100")
+    assert session.target.status is TargetStatus.LIMIT and "76.2" in session.target.reason
+    assert session.q_deg == (0, 0, 0, 0, 0) and session.grip_mm == 0
+
+
+def test_a_typed_line_that_cannot_be_read_changes_nothing(session):
+    before = session.target
+    assert not session.go_to_typed("x=300 q2=30")
+    assert session.target == before and session.q_deg == (0, 0, 0, 0, 0)
+    assert "x" in session.message.text and "q2" in session.message.text

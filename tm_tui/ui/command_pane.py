@@ -10,15 +10,19 @@ from __future__ import annotations
 import math
 
 from rich.text import Text
+from textual import on
 from textual.app import ComposeResult
 from textual.binding import Binding
 from textual.containers import Horizontal, Vertical
 from textual.events import Click
 from textual.message import Message
 from textual.widget import Widget
+from textual.widgets import Input, Static
 
+from tm_tui.core.typed_target import EXAMPLE, HINT
 from tm_tui.ui import arm_scene
 from tm_tui.ui.session import AXES, AXIS_UNITS, GRIP, Session, TargetStatus
+from tm_tui.ui.steady_input import SteadyInput
 from tm_tui.ui.views import ProjectedView, Projection
 
 JOINT_ROWS = 6  # five joints and the grip
@@ -201,6 +205,34 @@ class TargetLine(Widget):
         return out
 
 
+class TargetPrompt(Vertical):
+    """The one line a target is typed on (``t``), with what may be typed, or why not, below it.
+
+    Hidden until opened; Enter goes to the target (the prompt closes when the model follows
+    and stays open, with the reason, when it cannot); Esc closes it.
+    """
+
+    DEFAULT_CSS = """
+    TargetPrompt { dock: bottom; height: auto; display: none; }
+    TargetPrompt #target-hint { color: $text-muted; }
+    """
+
+    def compose(self) -> ComposeResult:
+        yield SteadyInput(
+            placeholder=f"{EXAMPLE}  or  q2=30 q3=-60 grip=25  (Enter goes, Esc closes)",
+            id="target-input",
+            compact=True,
+        )
+        yield Static(HINT, id="target-hint")
+
+    @property
+    def box(self) -> Input:
+        return self.query_one("#target-input", Input)
+
+    def show_hint(self, text: str, style: str = "") -> None:
+        self.query_one("#target-hint", Static).update(Text(text, style))
+
+
 class CommandPane(Widget, can_focus=True):
     """Views, joint and Cartesian panels, gauges; every key the user jogs with."""
 
@@ -264,6 +296,14 @@ class CommandPane(Widget, can_focus=True):
             show=False,
             tooltip="close the gripper one step (mm)",
             id="command.grip-close",
+        ),
+        Binding(
+            "t",
+            "type_target",
+            "type target",
+            show=False,
+            tooltip="type an exact target on one line: x=300 z=100 pitch=-90, or q2=30 grip=25",
+            id="command.type-target",
         ),
         Binding(
             "s",
@@ -404,6 +444,7 @@ class CommandPane(Widget, can_focus=True):
         self.joint_panel = JointPanel(session, ascii=ascii, id="joint-panel")
         self.cartesian_panel = CartesianPanel(session, ascii=ascii, id="cartesian-panel")
         self.target_line = TargetLine(session, ascii=ascii, id="target-line")
+        self.target_prompt = TargetPrompt(id="target-prompt")
 
     def compose(self) -> ComposeResult:
         with Horizontal(id="command-body"):
@@ -421,6 +462,7 @@ class CommandPane(Widget, can_focus=True):
                     yield self.pitch_gauge
                     yield self.roll_gauge
                 yield self.target_line
+        yield self.target_prompt
 
     def on_mount(self) -> None:
         self._unsubscribe = self.session.subscribe(self._on_session)
@@ -526,6 +568,33 @@ class CommandPane(Widget, can_focus=True):
 
     def action_jog_grip(self, sign: int) -> None:
         self.session.jog_joint(GRIP, sign * self.session.step.mm)
+
+    def action_type_target(self) -> None:
+        prompt = self.target_prompt
+        prompt.display = True
+        prompt.show_hint(HINT)
+        prompt.box.focus()
+
+    @on(Input.Submitted, "#target-input")
+    def _typed_target(self, event: Input.Submitted) -> None:
+        event.stop()
+        s = self.session
+        if s.go_to_typed(event.value):
+            self.close_target_prompt()
+            return
+        # stays open, so the line can be corrected; the target line shows the X as for a jog
+        style = "bold red" if s.message.level == "error" else "yellow"
+        self.target_prompt.show_hint(s.message.text, style)
+
+    def close_target_prompt(self) -> None:
+        self.target_prompt.display = False
+        self.focus()
+
+    def cancel_edit(self) -> None:
+        """Esc (the app's): close the typed-target line, what was typed is dropped."""
+        if self.target_prompt.display:
+            self.target_prompt.box.value = ""
+            self.close_target_prompt()
 
     def action_cycle_step(self) -> None:
         self.session.cycle_step()

@@ -338,12 +338,21 @@ class Session:
         return self.set_target(*values)
 
     def set_target(
-        self, x: float, y: float, z: float, pitch: float | None = None, roll: float | None = None
+        self,
+        x: float,
+        y: float,
+        z: float,
+        pitch: float | None = None,
+        roll: float | None = None,
+        *,
+        grip_mm: float | None = None,
     ) -> bool:
-        """Aim the tip at (x, y, z) mm with pitch to ground and roll (deg); True if the model
-        arm could follow (else it stays at its last valid pose and the target says why)."""
+        """Aim the tip at (x, y, z) mm with pitch to ground and roll (deg), and the grip at
+        ``grip_mm`` (None: as it is); True if the model arm could follow (else it stays at its
+        last valid pose and the target says why)."""
         pitch = self._target.pitch if pitch is None else pitch
         roll = self._target.roll if roll is None else roll
+        grip = self._grip if grip_mm is None else grip_mm
         want = Target(x, y, z, pitch, roll)
         try:
             solutions = self.arm.ik(x, y, z, math.radians(pitch), math.radians(roll), self._q)
@@ -355,12 +364,42 @@ class Session:
         verdict = None
         for sol in solutions:
             q_deg = [math.degrees(v) for v in sol.q]
-            verdict = self._check(self.profile, q_deg, self._grip)
+            verdict = self._check(self.profile, q_deg, grip)
             if verdict.kind == "ok":
-                return self._accept(q_deg, self._grip, sol.branch, target=want)
+                return self._accept(q_deg, grip, sol.branch, target=want)
         assert verdict is not None
         status = TargetStatus.COLLISION if verdict.kind == "collision" else TargetStatus.LIMIT
         return self._reject(want, status, verdict.message)
+
+    def go_to_typed(self, text: str) -> bool:
+        """A target typed on one line (``x=300 z=100 pitch=-90``, ``q2=30 grip=25``): what is
+        not typed stays as it is (Cartesian: the target's, joints: the model's). It goes
+        through the same IK, limits and safety check as a jog; True if the model follows.
+        A line that cannot be read changes nothing and says which word is wrong."""
+        from tm_tui.core.typed_target import TargetSyntaxError, parse_target
+
+        try:
+            typed = parse_target(text)
+        except TargetSyntaxError as exc:
+            self.say(f"not a target: {exc}", "warning")
+            return False
+        grip = typed.grip_mm
+        if grip is not None:
+            lo, hi = self.joint_limits_deg(GRIP)
+            if not lo - 1e-6 <= grip <= hi + 1e-6:
+                why = f"grip would be {grip:g} mm, outside its range {lo:g}..{hi:g} mm"
+                return self._reject(self.pose, TargetStatus.LIMIT, why)
+        if typed.kind == "cartesian":
+            values = dict(zip(AXES, self._target.values, strict=True)) | typed.cartesian
+            ok = self.set_target(*(values[a] for a in AXES), grip_mm=grip)
+        else:
+            q = list(self.q_deg)
+            for i, value in typed.joints.items():
+                q[i] = value
+            ok = self.set_joints(q, grip)
+        if ok:
+            self.say(f"went to the typed target: {text.strip()}")
+        return ok
 
     def set_target_in_view(self, kind: str, u: float, v: float) -> bool:
         """A click in a view: set the two coordinates of that view's plane, keep the third."""
