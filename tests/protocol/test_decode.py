@@ -210,3 +210,41 @@ def test_line_settings_label_and_wire_time(server):
     for bad in ({"bytesize": 9}, {"parity": "X"}, {"stopbits": 3}):
         with pytest.raises(Exception, match="cannot open .* with these settings"):
             Link.open(server.port, **bad)
+
+
+# --- daisy-chain symbols -----------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("symbol", ["B", "#", "@", "b", "~"])
+def test_a_line_for_any_arm_on_a_chain_is_read_with_its_symbol(profile, symbol):
+    d = Decoder(profile)
+    meaning = d.sent(f"{symbol}STEP 240,196,0,0,0,0,0")
+    assert meaning.level == "info" and meaning.text.startswith("move by trunk +10.0°")
+    assert d.command.symbol == symbol and d.command.word == c.STEP
+    assert d.received(b"1\r").text == "done: the move has finished"
+    assert describe_command(f"{symbol}READ", profile).text == "read the six step counters"
+
+
+def test_after_an_accepted_arm_command_the_new_symbol_is_preferred(profile):
+    d = Decoder(profile)
+    assert d.sent("@ARM B").level == "info" and d.symbol == "@"  # not until the arm says so
+    d.received(b"1\r")
+    assert d.symbol == "B"
+    d.sent("BREAD")
+    assert d.command.symbol == "B" and d.received(b"1\r").text == "ok: the counters follow"
+    # the symbol in use may be a lower-case letter: its commands are read as typed
+    d = Decoder(profile, symbol="r")
+    assert d.sent("rread").text == "read the six step counters"
+
+
+@pytest.mark.parametrize("text", ["hello", "Aread me", "Bread", "READ", "1READ", ",STEP 240"])
+def test_text_that_is_not_a_command_is_not_taken_for_one(profile, text):
+    meaning = Decoder(profile).sent(text)
+    assert meaning.level == WARNING and meaning.text.startswith("not a command the arm can read")
+
+
+def test_a_letter_symbol_typed_with_its_command_is_not_part_of_the_word():
+    step = parse_command("BSTEP 240,1,0,0,0,0,0", "B")
+    assert (step.symbol, step.word) == ("B", c.STEP) and step.encode() == b"BSTEP 240,1,0,0,0,0,0\r"
+    assert parse_command("READ", "B").encode() == b"BREAD\r"  # no symbol typed: the one in use
+    assert parse_command("RESET", "R").encode() == b"RRESET\r"  # a whole word stays a word

@@ -335,6 +335,26 @@ async def test_choose_the_arm_on_a_chain():
         assert lines(pane, TX)[-1].data == b"BREAD\r" and pane.symbol == "B"
 
 
+async def test_after_arm_b_the_log_reads_every_line_for_arm_b():
+    """The README's own example: @ARM B, then every line starts with B and is still decoded."""
+    app = TmTuiApp(speedup=SPEEDUP)
+    async with app.run_test(size=(120, 40)) as pilot:
+        pane = await open_serial(pilot, app)
+        arm = app.controller.server.arm
+        await send_and_wait(pilot, pane, "@ARM B")
+        assert arm.symbol == "B" and pane.symbol == "B"
+        reply = await send_and_wait(pilot, pane, "READ", 2)  # the symbol in use goes in front
+        assert lines(pane, TX)[-1].data == b"BREAD\r"
+        assert lines(pane, TX)[-1].meaning == "read the six step counters"
+        assert reply[-1].meaning.startswith("trunk 0.0°, shoulder 0.0°")
+        target = steps_from_joints(app.profile, (10, 0, 0, 0, 0), 0)
+        step = await send_and_wait(pilot, pane, "BSTEP 240," + ",".join(map(str, target)), 3)
+        assert arm.counters == target and step[-1].meaning == "done: the move has finished"
+        sent = [e for e in lines(pane, TX) if e.data.startswith(b"BSTEP")]
+        assert sent and sent[-1].meaning.startswith("move by trunk +10.0°")
+        assert not [e for e in lines(pane, TX) if "not a command" in (e.meaning or "")]
+
+
 # --- snapshots ---------------------------------------------------------------------------------
 
 

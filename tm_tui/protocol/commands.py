@@ -282,6 +282,13 @@ class QWriteRecord:
 # --- parsing command lines ---------------------------------------------------------------------
 
 _WORD = re.compile(r"([A-Za-z]+)(.*)", re.S)
+
+
+def _starts_with_command(text: str) -> bool:
+    m = _WORD.match(text)
+    return m is not None and m.group(1).upper() in COMMAND_WORDS
+
+
 _INT_TOKEN = re.compile(r"[+-]?[0-9]+")
 _NO_ARGS = (READ, CLOSE, SET, RESET, QDUMP, RUN)
 _TAKES_ARGS = {STEP: "sp,j1,j2,j3,j4,j5,j6[,out]", QWRITE: "l1,...,l8", ARM: "c", DELAY: "n"}
@@ -378,6 +385,10 @@ def parse_command(line: bytes | str, symbol: str | None = None) -> CommandLine:
             raise CommandError(f"{text!r} has no command symbol (like @ in @READ)")
         sym = check_symbol(symbol)
         body = text
+        # a letter symbol typed with its command ("BSTEP ..." for arm B) is not part of the word
+        rest = text[len(sym) :]
+        if text.startswith(sym) and not _starts_with_command(text) and _starts_with_command(rest):
+            body = rest
     else:
         sym, body = text[0], text[1:]
         try:

@@ -11,6 +11,7 @@ Angles are degrees and the grip millimetres, as everywhere a person reads them.
 
 from __future__ import annotations
 
+import re
 from collections.abc import Sequence
 from dataclasses import dataclass
 
@@ -68,13 +69,52 @@ def describe_record(profile: ArmProfile, record: QWriteRecord) -> str:
     )
 
 
-def describe_command(line: bytes | str | CommandLine, profile: ArmProfile) -> Meaning:
-    """What a host line asks the arm to do."""
+def split_symbol(text: str, symbol: str) -> tuple[str, str] | None:
+    """(symbol, the rest) of a host line on a daisy chain, or None when it starts with none.
+
+    Any printable character but a digit, a comma or a space can be a symbol, letters included
+    (``BSTEP 240,...`` is a move for arm B), so a line is only read as a command when a known
+    command word follows its first character: ``symbol`` (the one in use) as typed, any other
+    symbol only with the word in upper case, as the arm needs it (so ``hello`` or ``Aread me``
+    are not taken for commands)."""
+    for sym, words_of in ((symbol, str.upper), (None, str)):
+        head = text[:1] if sym is None else sym
+        if not text.startswith(head) or not head:
+            continue
+        try:
+            cmd.check_symbol(head)
+        except CommandError:
+            continue
+        rest = text[len(head) :]
+        word = _LEADING_WORD.match(rest)
+        if word is not None and words_of(word.group(0)) in cmd.COMMAND_WORDS:
+            return head, rest
+    return None
+
+
+_LEADING_WORD = re.compile(r"[A-Za-z]+")
+
+
+def parse_host_line(line: bytes | str, symbol: str = "@") -> CommandLine:
+    """A line the host sent, with whatever symbol it starts with (``symbol`` preferred);
+    raises ``CommandError`` saying what is wrong."""
+    text = line.decode("latin-1") if isinstance(line, bytes | bytearray) else str(line)
+    found = split_symbol(text.strip(" \t\r\n"), symbol)
+    if found is None:
+        return parse_command(text)  # not a command: its error says why
+    sym, body = found
+    return parse_command(body, sym)
+
+
+def describe_command(
+    line: bytes | str | CommandLine, profile: ArmProfile, symbol: str | None = None
+) -> Meaning:
+    """What a host line asks the arm to do (``symbol``: the one in use, the profile's if None)."""
     if isinstance(line, CommandLine):
         c = line
     else:
         try:
-            c = parse_command(line)
+            c = parse_host_line(line, symbol or profile.serial.command_symbol)
         except CommandError as exc:
             return Meaning(f"not a command the arm can read: {exc}", WARNING)
     w = c.word
@@ -154,8 +194,10 @@ class Decoder:
     reply, if it still comes, is described as late.
     """
 
-    def __init__(self, profile: ArmProfile):
+    def __init__(self, profile: ArmProfile, symbol: str | None = None):
         self.profile = profile
+        # the symbol the arm answers: preferred when reading a line; an @ARM it accepts changes it
+        self.symbol = symbol or profile.serial.command_symbol
         self.command: CommandLine | None = None
         self._received = 0  # lines of the current reply so far
         self._expect: int | None = 1  # None: until the next command (@QDUMP)
@@ -163,7 +205,7 @@ class Decoder:
 
     def sent(self, line: bytes | str) -> Meaning:
         try:
-            self.command = parse_command(line)
+            self.command = parse_host_line(line, self.symbol)
         except CommandError as exc:
             self.command = None
             self._received, self._expect, self._late = 0, 1, False
@@ -200,6 +242,8 @@ class Decoder:
                 return _bad_line(raw, "a status")
             if status != 1:
                 self._expect = 1  # a failure has no data lines
+            elif word == cmd.ARM and c.new_symbol:
+                self.symbol = c.new_symbol  # lines to this arm start with it from now on
             return describe_status(word, status)
         if word == cmd.READ:
             try:
