@@ -138,3 +138,25 @@ def test_examples_fit_memory_and_take_a_sensible_time(path):
     plan_download(PROFILE, p)
     secs = run_seconds(plan_moves(PROFILE, p))
     assert 5 < secs < 120  # a demo you can watch
+
+
+def test_the_beat_of_a_zero_length_move_takes_no_time_on_the_arm():
+    from tm_tui.core.plan import program_seconds
+
+    p = prog(A, A, B)  # home -> home (zero length) ... A -> A (zero length)
+    tl = Timeline(PROFILE, p, min_move_s=0.3)
+    arm = run_seconds(plan_moves(PROFILE, p))
+    assert tl.duration == pytest.approx(arm + 0.6)  # the animation shows two beats
+    assert tl.arm_seconds_at(tl.duration) == pytest.approx(arm) == program_seconds(PROFILE, p)
+    assert tl.arm_seconds_at(tl.waypoint_times[2]) == pytest.approx(
+        plan_moves(PROFILE, p)[1].seconds
+    )
+    # from the arrival at waypoint 3: the move to B only
+    assert program_seconds(PROFILE, p, start=2) == pytest.approx(plan_moves(PROFILE, p)[3].seconds)
+
+
+def test_one_rounding_for_every_duration_shown():
+    from tm_tui.core.plan import format_seconds
+
+    shown = [format_seconds(v) for v in (6.5, 6.76, 0.0, 0.02, 67.04)]
+    assert shown == ["6.5 s", "6.8 s", "0.0 s", "under 0.1 s", "67.0 s"]  # never "about 6 s"

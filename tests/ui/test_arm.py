@@ -57,6 +57,20 @@ def test_implement_moves_the_arm_to_the_model_pose(linked):
     assert session.connection.state is ArmState.IDLE
 
 
+def test_implement_says_when_it_is_done_and_what_failed(linked):
+    session, ctl = linked
+    session.set_target(300, 0, 150, -45, 0)
+    assert session.implement() and "implementing" in session.message.text
+    assert wait_for(lambda: not ctl.lane.busy and ctl.stats.moves == 1)
+    assert wait_for(lambda: session.message.text.startswith("implemented"), what="the done line")
+    assert session.message.level == "info" and "implementing" not in session.message.text
+    # a move the safety check refuses (the fingers into the table) says so, and sends nothing
+    ctl.implement((0, -35, 0, -90, 0), 0)
+    assert wait_for(lambda: not ctl.lane.busy and "not implemented" in session.message.text)
+    assert "refused" in session.message.text and session.message.level == "error"
+    assert ctl.stats.moves == 1
+
+
 def test_live_link_follows_a_burst_of_jogs_one_command_at_a_time(linked):
     session, ctl = linked
     session.set_target(300, 0, 200, -30, 0)

@@ -96,6 +96,29 @@ async def test_escape_stops_a_run_between_moves_and_sends_nothing_further():
         )
 
 
+async def test_one_run_time_estimate_everywhere_it_is_shown(capsys):
+    from tm_tui.cli import main
+    from tm_tui.core.plan import run_seconds
+
+    app = TmTuiApp(speedup=SPEEDUP)
+    async with app.run_test(size=(120, 40)) as pilot:
+        pane = await start(pilot, app)
+        s = app.session
+        # the speed model over every move (home first), to a tenth of a second
+        want = f"{run_seconds(plan_moves(s.profile, s.program)):.1f} s"
+        assert f"9 waypoints, {want}," in str(pane.query_one("#wp-title").render())
+        await pilot.press("I")  # the run dialog
+        assert f"about {want}." in str(app.screen.query_one("#confirm-body").render())
+        await pilot.press("escape")
+        await pilot.press("m")  # the animation: the same figure, and its clock ends on it
+        assert f"({want} on the arm)" in s.message.text
+        pane.playback.t = pane.playback.timeline.duration
+        pane._show_frame()
+        assert f"{want} of {want}" in pane.query_one("#wp-bar").render().plain
+    assert main(["check", str(EXAMPLE)]) in (0, 1)
+    assert f"run time about {want} " in capsys.readouterr().out
+
+
 async def test_save_to_teachmover_verifies_the_memory_then_runs_it_stored():
     app = TmTuiApp(speedup=SPEEDUP)
     async with app.run_test(size=(120, 40)) as pilot:
@@ -120,6 +143,11 @@ async def test_save_to_teachmover_verifies_the_memory_then_runs_it_stored():
         assert await until(lambda: pane.job is None)
         assert "stored program ran" in s.message.text
         assert ctl.server.arm.counters == plan_download(s.profile, s.program)[-1].positions
+        # where it ended, in words: the waypoint and its joint angles and grip, not counters
+        last = s.program.waypoints[-1]
+        said = s.message.text
+        assert f"waypoint {len(s.program.waypoints)} of {s.program.name}" in said
+        assert f"trunk {last.q_deg[0]:.1f}°" in said and "grip" in said and "counters" not in said
 
 
 async def test_a_program_too_long_for_the_memory_is_refused_before_anything_is_sent():

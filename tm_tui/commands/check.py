@@ -26,7 +26,7 @@ def add_parser(sub) -> argparse.ArgumentParser:
 
 
 def run(args: argparse.Namespace) -> int:
-    from tm_tui.core.plan import plan_moves, run_seconds
+    from tm_tui.core.plan import format_seconds, program_seconds
     from tm_tui.core.program import pose_of
     from tm_tui.core.teachmover import TeachMover
 
@@ -36,7 +36,7 @@ def run(args: argparse.Namespace) -> int:
         return fail_usage(str(exc))
     profile, program, report, loop = checked.profile, checked.program, checked.report, checked.loop
     arm = TeachMover(profile)
-    seconds = run_seconds(plan_moves(profile, program))
+    seconds = program_seconds(profile, program)
     n, cap = len(program.waypoints), profile.program_steps
     fits = n <= cap
     if args.json:
@@ -76,7 +76,8 @@ def run(args: argparse.Namespace) -> int:
     print(f"{program.name}: {n} waypoints, {args.file}")
     for line in checked.lines():
         print(line)
-    print(f"run time about {seconds:.1f} s (speed model of {profile.name})")
+    if seconds is not None:
+        print(f"run time about {format_seconds(seconds)} (speed model of {profile.name})")
     if fits:
         print(f"fits the arm's memory: {n} of {cap} steps")
     else:

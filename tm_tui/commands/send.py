@@ -61,7 +61,9 @@ class ProgressBar:
         label = self.labels[done - 1] if 0 < done <= len(self.labels) else ""
         eta = ""
         if self.seconds is not None and done < total:
-            eta = f", about {sum(self.seconds[done:]):.0f} s to go"
+            from tm_tui.core.plan import format_seconds
+
+            eta = f", about {format_seconds(sum(self.seconds[done:]))} to go"
         if self.tty:
             width = 24
             fill = round(width * done / max(total, 1))

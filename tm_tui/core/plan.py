@@ -96,6 +96,27 @@ def run_seconds(moves: Sequence[Move]) -> float:
     return sum(m.seconds for m in moves)
 
 
+def program_seconds(profile: ArmProfile, program: Program, start: int = 0) -> float | None:
+    """THE run-time estimate of a program, shown wherever a run time is (the Waypoints title,
+    the run dialog, the animation, ``tm-tui check``): the profile's speed model over every
+    move, the move to home first, from the arrival at waypoint ``start + 1`` (0-based
+    ``start``; 0: the whole run from home). None when a waypoint cannot be reached (the
+    program cannot run; the safety check says which one)."""
+    try:
+        moves = plan_moves(profile, program)
+    except ProgramEditError:
+        return None
+    return run_seconds(moves[start + 1 :] if start else moves)
+
+
+def format_seconds(seconds: float) -> str:
+    """A duration as every screen and the CLI show it: one rounding (a tenth of a second), so
+    the same run never reads 6.5 s in one place and 7 s in another."""
+    if 0 < seconds < 0.05:
+        return "under 0.1 s"
+    return f"{seconds:.1f} s"
+
+
 @dataclass(frozen=True)
 class Frame:
     """Where the arm is at one instant of a run."""
@@ -133,6 +154,19 @@ class Timeline:
         durations = [max(m.seconds, min_move_s) for m in self.moves]
         self._ends = np.cumsum(durations)
         self.duration = float(self._ends[-1]) if len(durations) else 0.0
+        self._arm_seconds = np.array([m.seconds for m in self.moves], float)
+        self._arm_ends = np.cumsum(self._arm_seconds)
+
+    def arm_seconds_at(self, t: float) -> float:
+        """How far the arm's own clock is at animation time ``t``: the visible beat of a
+        zero-length move (``min_move_s``) takes no time on the arm, so a run shown as taking
+        6.5 s in the title also reads 6.5 s at the end of its animation."""
+        if not len(self.moves):
+            return 0.0
+        idx, frac = self._locate(np.array([t]))
+        i = int(idx[0])
+        before = float(self._arm_ends[i - 1]) if i > 0 else 0.0
+        return before + float(frac[0]) * float(self._arm_seconds[i])
 
     @cached_property
     def waypoint_times(self) -> tuple[float, ...]:

@@ -16,6 +16,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 
 from tm_tui.core.arm import ArmProfile
+from tm_tui.core.plan import format_seconds
 from tm_tui.core.steps import joints_from_steps
 from tm_tui.protocol import commands as cmd
 from tm_tui.protocol.commands import CommandLine, QWriteRecord, ReadReply, parse_command
@@ -124,7 +125,7 @@ def describe_command(
         if any(rel):
             text = (
                 f"move by {describe_joints(profile, rel, relative=True, skip_zero=True)} "
-                f"at speed {c.speed} (about {seconds:.1f} s)"
+                f"at speed {c.speed} (about {format_seconds(seconds)})"
             )
         else:
             text = "no motion"

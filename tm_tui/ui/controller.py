@@ -506,6 +506,8 @@ class ArmController:
 
     def _move_job(self, q_deg: tuple[float, ...], grip: float, *, read_first: bool) -> None:
         if self.ops is None:
+            if read_first:
+                self._say("implement failed: the arm was disconnected; nothing was sent", "error")
             return
         self._state(ArmState.MOVING)
         try:
@@ -521,10 +523,16 @@ class ArmController:
             why = _why(exc)
             refused = getattr(exc, "move", None) is not None
             self._state(ArmState.IDLE if refused else ArmState.ERROR, "" if refused else why)
-            self._say(f"{'refused' if refused else 'the move failed'}: {why}", "error")
+            if read_first:  # Implement: the status said "implementing": say how it ended
+                what = "not implemented, the move was refused" if refused else "implement failed"
+            else:
+                what = "refused" if refused else "the move failed"
+            self._say(f"{what}: {why}", "error")
             return
         self._actual(pos)
         self._state(ArmState.IDLE, "")
+        if read_first:
+            self._say("implemented: the arm stands at the current pose")
 
     def _sequence_job(self, wps, speed, progress, done) -> None:
         if self.ops is None:

@@ -32,8 +32,22 @@ class Playback:
 
     @property
     def duration(self) -> float:
-        """Seconds (on the arm) from where this playback starts to the end."""
+        """Seconds of animation (at 1x) from where this playback starts to the end: the arm's
+        time plus a short beat for each zero-length move, so it can be seen."""
         return self.timeline.duration - self.t0
+
+    @property
+    def arm_elapsed(self) -> float:
+        """How long the arm would have been moving since this playback's start (what the
+        progress line shows, on the same clock as the run-time estimate)."""
+        tl = self.timeline
+        return tl.arm_seconds_at(self.t) - tl.arm_seconds_at(self.t0)
+
+    @property
+    def arm_duration(self) -> float:
+        """The arm's time from this playback's start to the end (``core.plan.program_seconds``)."""
+        tl = self.timeline
+        return tl.arm_seconds_at(tl.duration) - tl.arm_seconds_at(self.t0)
 
     @property
     def done(self) -> bool:

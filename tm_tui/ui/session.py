@@ -728,11 +728,14 @@ class Session:
         """Move the arm to the model's pose (read actual, check the path, move)."""
         if not self._need_arm("implement the pose"):
             return False
-        if not self._target.ok:
-            self.say("the target is not valid; the arm would go to the last valid pose", "warning")
         assert self._port is not None
         self._port.implement(self.q_deg, self._grip)
-        self.say("implementing the current pose on the arm")
+        if self._target.ok:
+            self.say("implementing the current pose on the arm")
+        else:  # one message: a second would hide this one
+            self.say(
+                "implementing the last valid pose on the arm (the target is not valid)", "warning"
+            )
         return True
 
     def read_from_arm(self) -> bool:

@@ -13,6 +13,8 @@ from dataclasses import replace
 
 from rich.text import Text
 
+from tm_tui.core.plan import format_seconds, program_seconds
+
 from .session import PICK_PORT
 
 JOB_WORDS = {
@@ -68,10 +70,10 @@ class ArmRuns:
         if self._controller("run the program") is None:
             return
         n = len(self.session.program.waypoints)
-        secs = sum(self.report.seconds)
+        secs = program_seconds(self.session.profile, self.session.program) or 0.0
         body = Text.assemble(
             f"The arm goes home, then to waypoints 2..{n} in turn: {n} moves, about "
-            f"{secs:.0f} s. Every move is checked again from where the arm stands before "
+            f"{format_seconds(secs)}. Every move is checked again from where the arm stands before "
             "anything is sent.\n",
             ("Esc stops after the move under way", "bold"),
             " and sends nothing further; the arm stays where it is.",
@@ -206,7 +208,7 @@ class ArmRuns:
             return
         self.say(
             f"stored and verified: {len(outcome.written)} steps written and read back "
-            f"in {outcome.seconds:.1f} s; p runs it, MODE+RUN on the pendant loops it"
+            f"in {format_seconds(outcome.seconds)}; p runs it, MODE+RUN on the pendant loops it"
         )
 
     def action_run_stored(self) -> None:
@@ -247,10 +249,26 @@ class ArmRuns:
             self.say(f"the stored program did not run: {explain(outcome)}", "error")
             return
         self.session.set_actual(outcome.q_deg, outcome.grip_mm)
-        self.say(
-            "the stored program ran: the arm is at its last step, counters "
-            + ",".join(map(str, outcome.steps))
-        )
+        self.say(f"the stored program ran: the arm is at {self._where(outcome.steps)}")
+
+    def _where(self, steps) -> str:
+        """Counters in words: which waypoint of the open program they are (if one), then the
+        joint angles and grip."""
+        from tm_tui.core.plan import waypoint_targets
+        from tm_tui.core.program import ProgramEditError
+        from tm_tui.protocol.decode import describe_joints
+
+        s = self.session
+        try:
+            targets = waypoint_targets(s.profile, s.program)
+        except ProgramEditError:
+            targets = []
+        here = tuple(int(v) for v in steps)
+        numbers = [i + 1 for i, t in enumerate(targets) if tuple(t) == here]
+        which = f"waypoint {numbers[-1]} of {s.program.name}" if numbers else "a pose"
+        if not numbers:
+            which += " that is no waypoint of the open program"
+        return f"{which}: {describe_joints(s.profile, here)}"
 
 
 def explain(exc: BaseException) -> str:

@@ -30,6 +30,7 @@ from textual.widget import Widget
 from textual.widgets import DataTable, Static
 
 from tm_tui.core.errors import TmTuiError
+from tm_tui.core.plan import format_seconds, program_seconds
 from tm_tui.core.program import Waypoint, pose_of
 from tm_tui.ui.session import ACTUAL, MESSAGE, POSE, STOP, WAYPOINTS, Session
 from tm_tui.ui.waypoint_files import ProgramFiles
@@ -399,8 +400,9 @@ class WaypointsPane(ProgramFiles, ArmRuns, Widget):
             if loop_bad:
                 text.append(" (incl. the move back home)", "red")
         text.append("  |  ", "dim")
-        secs = sum(self.report.seconds) if self.report is not None else 0.0
-        text.append(f"{n} waypoint{'s' * (n != 1)}, {secs:.1f} s, ")
+        secs = program_seconds(self.session.profile, self.session.program)
+        run = f"{format_seconds(secs)}, " if secs is not None else ""
+        text.append(f"{n} waypoint{'s' * (n != 1)}, {run}")
         text.append(f"memory {n}/{cap}", "bold red" if n > cap else "")
         self.query_one("#wp-title", Static).update(text)
 
@@ -422,7 +424,7 @@ class WaypointsPane(ProgramFiles, ArmRuns, Widget):
             if status.kind != "ok":
                 text.append(f": {status.reason}", STATUS_STYLES.get(status.kind, ""))
         if self.report is not None and i < len(self.report.seconds):
-            text.append(f"  (move here {self.report.seconds[i]:.1f} s)", "dim")
+            text.append(f"  (move here {format_seconds(self.report.seconds[i])})", "dim")
         if i == len(program.waypoints) - 1 and self.loop is not None and not self.loop.ok:
             text.append(f"\nthe move back home: {self.loop.message}", "bold red")
         col = BY_KEY.get(self.grid.column_key) if self.grid is not None else None
@@ -697,8 +699,9 @@ class WaypointsPane(ProgramFiles, ArmRuns, Widget):
         self._start_timer()
         self._show_frame()
         where = "from waypoint " + str(start + 1) if start else "the whole program"
+        secs = program_seconds(s.profile, program, start)
         self.say(
-            f"animating {where} ({self.playback.duration:.1f} s on the arm): "
+            f"animating {where} ({format_seconds(secs or 0.0)} on the arm): "
             "Space pause, n step, x stop"
         )
 
@@ -737,7 +740,8 @@ class WaypointsPane(ProgramFiles, ArmRuns, Widget):
         self._progress(
             pb.fraction,
             f"{state}to waypoint {frame.index + 1}/{n}, "
-            f"{pb.t - pb.t0:.1f}/{pb.duration:.1f} s, {pb.rate:g}x",
+            f"{format_seconds(pb.arm_elapsed)} of {format_seconds(pb.arm_duration)}, "
+            f"{pb.rate:g}x",
         )
         assert self.grid is not None
         if self.grid._highlight != frame.index:
