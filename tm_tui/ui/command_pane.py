@@ -573,7 +573,9 @@ class CommandPane(Widget, can_focus=True):
         prompt = self.target_prompt
         prompt.display = True
         prompt.show_hint(HINT)
-        prompt.box.focus()
+        # at once, not on the next idle (``focus()``): keys typed right after t (a paste, a
+        # slow link) are already waiting, and none of them may reach the pane as a jog
+        self.screen.set_focus(prompt.box)
 
     @on(Input.Submitted, "#target-input")
     def _typed_target(self, event: Input.Submitted) -> None:
@@ -588,7 +590,7 @@ class CommandPane(Widget, can_focus=True):
 
     def close_target_prompt(self) -> None:
         self.target_prompt.display = False
-        self.focus()
+        self.screen.set_focus(self)  # at once: the next key is the pane's again
 
     def cancel_edit(self) -> None:
         """Esc (the app's): close the typed-target line, what was typed is dropped."""
