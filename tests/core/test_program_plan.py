@@ -158,5 +158,5 @@ def test_the_beat_of_a_zero_length_move_takes_no_time_on_the_arm():
 def test_one_rounding_for_every_duration_shown():
     from tm_tui.core.plan import format_seconds
 
-    shown = [format_seconds(v) for v in (6.5, 6.76, 0.0, 0.02, 67.04)]
-    assert shown == ["6.5 s", "6.8 s", "0.0 s", "under 0.1 s", "67.0 s"]  # never "about 6 s"
+    shown = [format_seconds(v) for v in (6.5, 6.76, 0.0, 67.04)]
+    assert shown == ["6.5 s", "6.8 s", "0.0 s", "67.0 s"]  # never "about 6 s" or "7 s"

@@ -69,6 +69,10 @@ def test_implement_says_when_it_is_done_and_what_failed(linked):
     assert wait_for(lambda: not ctl.lane.busy and "not implemented" in session.message.text)
     assert "refused" in session.message.text and session.message.level == "error"
     assert ctl.stats.moves == 1
+    # with the target out of reach, implement says it goes to the last valid pose, then done
+    assert not session.jog_axis("x", 500)
+    assert session.implement() and "last valid pose" in session.message.text
+    assert wait_for(lambda: session.message.text.startswith("implemented"), what="the done line")
 
 
 def test_live_link_follows_a_burst_of_jogs_one_command_at_a_time(linked):

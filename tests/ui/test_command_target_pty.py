@@ -85,13 +85,11 @@ def test_t_and_the_target_in_one_write_all_go_to_the_target_line(tmp_path):
         term.read(0.5)  # the other panes mount just after the first frame
         since = len(term.raw)
         os.write(term.fd, b"tx=300 z=100 pitch=-90\r")  # one write: read by the app together
-        reached = (
-            lambda: re.search(  # noqa: E731
-                r"x\s+300\.0 mm.*z\s+100\.0 mm.*pitch\s+-90\.0",
-                _ESCAPES.sub(b"", term.raw[since:]).decode("utf-8", "replace"),
-                re.S,
-            )
-        )
+
+        def reached():
+            shown = _ESCAPES.sub(b"", term.raw[since:]).decode("utf-8", "replace")
+            return re.search(r"x\s+300\.0 mm.*z\s+100\.0 mm.*pitch\s+-90\.0", shown, re.S)
+
         assert term.wait_for(reached, timeout=8), term.text()[-3000:]
         assert "not a target" not in term.text()
     finally:

@@ -112,8 +112,6 @@ def program_seconds(profile: ArmProfile, program: Program, start: int = 0) -> fl
 def format_seconds(seconds: float) -> str:
     """A duration as every screen and the CLI show it: one rounding (a tenth of a second), so
     the same run never reads 6.5 s in one place and 7 s in another."""
-    if 0 < seconds < 0.05:
-        return "under 0.1 s"
     return f"{seconds:.1f} s"
 
 

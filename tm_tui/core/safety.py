@@ -195,9 +195,11 @@ class ProgramReport:
 
     def lines(self) -> list[str]:
         """One line per move and per waypoint, in the order the arm would go."""
+        from tm_tui.core.plan import format_seconds  # the one rounding of a duration
+
         out = []
         for i, (seg, way) in enumerate(zip(self.segments, self.waypoints, strict=True)):
-            secs = f", {self.seconds[i]:.1f} s" if i < len(self.seconds) else ""
+            secs = f", {format_seconds(self.seconds[i])}" if i < len(self.seconds) else ""
             out.append(f"{self._move_label(i)}: {_verdict(seg, secs)}")
             out.append(f"waypoint {self._label(i)}: {_verdict(way, '')}")
         return out
