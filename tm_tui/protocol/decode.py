@@ -23,6 +23,7 @@ from tm_tui.protocol.commands import CommandLine, QWriteRecord, ReadReply, parse
 from tm_tui.protocol.errors import CommandError, ProtocolError
 
 INFO, WARNING, ERROR = "info", "warning", "error"
+_LEADING_WORD = re.compile(r"[A-Za-z]+")
 JOINT_WORDS = ("trunk", "shoulder", "elbow", "pitch", "roll")
 
 
@@ -78,9 +79,8 @@ def split_symbol(text: str, symbol: str) -> tuple[str, str] | None:
     command word follows its first character: ``symbol`` (the one in use) as typed, any other
     symbol only with the word in upper case, as the arm needs it (so ``hello`` or ``Aread me``
     are not taken for commands)."""
-    for sym, words_of in ((symbol, str.upper), (None, str)):
-        head = text[:1] if sym is None else sym
-        if not text.startswith(head) or not head:
+    for head, any_case in ((symbol, True), (text[:1], False)):
+        if not head or not text.startswith(head):
             continue
         try:
             cmd.check_symbol(head)
@@ -88,12 +88,11 @@ def split_symbol(text: str, symbol: str) -> tuple[str, str] | None:
             continue
         rest = text[len(head) :]
         word = _LEADING_WORD.match(rest)
-        if word is not None and words_of(word.group(0)) in cmd.COMMAND_WORDS:
-            return head, rest
+        if word is not None:
+            letters = word.group(0).upper() if any_case else word.group(0)
+            if letters in cmd.COMMAND_WORDS:
+                return head, rest
     return None
-
-
-_LEADING_WORD = re.compile(r"[A-Za-z]+")
 
 
 def parse_host_line(line: bytes | str, symbol: str = "@") -> CommandLine:
