@@ -1,6 +1,8 @@
 """The one-line typed target: what a student may type, and the word named when it is wrong."""
 
 import pytest
+from hypothesis import given
+from hypothesis import strategies as st
 
 from tm_tui.core.typed_target import TargetSyntaxError, parse_target
 
@@ -56,3 +58,27 @@ def test_bad_lines_name_the_bad_word(text, words):
         parse_target(text)
     for word in words:
         assert word in str(err.value)
+
+
+@given(st.text(max_size=60))
+def test_any_text_is_read_or_refused_with_a_reason_never_a_crash(text):
+    try:
+        typed = parse_target(text)
+    except TargetSyntaxError as exc:
+        assert str(exc)
+    else:
+        assert typed.kind in ("cartesian", "joints", "grip")
+
+
+@given(
+    st.dictionaries(
+        st.sampled_from(["x", "y", "z", "pitch", "roll"]),
+        st.floats(-1000, 1000, allow_nan=False).map(lambda v: round(v, 3)),
+        min_size=1,
+    ),
+    st.sampled_from([" ", ", ", "; ", ","]),
+    st.sampled_from(["=", ":", " ", " = "]),
+)
+def test_what_is_typed_is_what_is_read(values, between, joiner):
+    text = between.join(f"{k}{joiner}{v!r}" for k, v in values.items())
+    assert parse_target(text).cartesian == values
