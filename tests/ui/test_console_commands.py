@@ -144,7 +144,7 @@ def test_the_commands_that_do_not_move(ops, server, wire):
     assert server.arm.char_delay == 2 and ops.char_delay_ms == 2
     execute(ops, typed("@SET"))
     assert server.arm.pendant_mode
-    reset = execute(ops, typed("@RESET"))
+    reset = execute_override(ops, execute(ops, typed("@RESET")))  # away from home: confirmed
     assert server.arm.counters == (0,) * 6 and reset.position.steps == (0,) * 6
     execute(ops, typed("@ARM #"))
     assert server.arm.symbol == "#" and ops.symbol == "#"
@@ -178,3 +178,46 @@ def test_a_typed_qwrite_faster_than_the_usable_range_is_refused(ops, server, wir
     with pytest.raises(CommandError, match=f"speed {fast} is outside"):
         execute(ops, typed("@QWRITE " + ",".join(map(str, words))))
     assert wire.sent() == [] and server.arm.memory == []
+
+
+def test_reset_away_from_home_sends_nothing_until_confirmed(ops, server, wire, profile):
+    # zeroing here would make every later check take this pose for home
+    away = steps_from_joints(profile, (20, 30, -60, 0, 0), 10)
+    server.arm.counters = away
+    out = execute(ops, typed("@RESET"))
+    assert isinstance(out, Blocked) and out.kind == "reset" and out.start == away
+    assert "zeroes the counters here and cuts motor current" in out.reason
+    assert "every later check will take this pose as home" in out.reason
+    assert wire.sent() == [b"@READ\r"] and server.arm.counters == away
+    wire.clear()
+    done = execute_override(ops, out)  # the user typed yes
+    assert done.overridden and done.position.steps == (0,) * 6
+    assert wire.sent() == [b"@READ\r", b"@RESET\r"] and server.arm.counters == (0,) * 6
+
+
+def test_reset_at_home_goes_straight_out(ops, server, wire):
+    out = execute(ops, typed("@RESET"))
+    assert isinstance(out, Done) and not out.overridden
+    assert wire.sent() == [b"@READ\r", b"@RESET\r"]
+
+
+def test_a_confirmed_reset_after_the_arm_moved_is_not_sent(ops, server, wire):
+    server.arm.counters = (300, 0, 0, 0, 0, 0)
+    out = execute(ops, typed("@RESET"))
+    server.arm.counters = (500, 0, 0, 0, 0, 0)  # the pendant moved it while the dialog was open
+    wire.clear()
+    with pytest.raises(StaleCheckError, match="the arm has moved since @RESET"):
+        execute_override(ops, out)
+    assert wire.sent() == [b"@READ\r"] and server.arm.counters == (500, 0, 0, 0, 0, 0)
+
+
+def test_a_typed_qwrite_with_an_undocumented_opcode_is_held_back(ops, server, wire):
+    # opcode 2 is not MOVE: nothing tm-tui knows can check what the arm does with it
+    line = typed("@QWRITE 1," + str((255 - 190) << 8 | 2) + ",0,0,0,0,0,0")
+    out = execute(ops, line)
+    assert isinstance(out, Blocked) and out.kind == "opcode" and out.overridable
+    assert "opcode 2 is not MOVE (1)" in out.reason and out.move == "stored step 1"
+    assert wire.sent() == [] and server.arm.memory == []
+    done = execute_override(ops, out)  # only after the user typed yes
+    assert done.overridden and [r.opcode for r in server.arm.memory] == [2]
+    assert wire.sent()[-1] == line.encode()

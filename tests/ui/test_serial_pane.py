@@ -412,3 +412,33 @@ async def test_at_80_columns_the_empty_command_line_shows_how_to_send_whole():
         shown = [strip.text for strip in app.screen._compositor.render_strips()]
         hint = [line for line in shown if "type a command" in line]
         assert hint and "Enter sends" in hint[0] and "Up/Down history" in hint[0]
+
+
+async def test_reset_away_from_home_asks_first_and_logs_the_answer(tmp_path):
+    app = TmTuiApp(speedup=SPEEDUP)
+    async with app.run_test(size=(80, 24)) as pilot:
+        pane = await open_serial(pilot, app)
+        pane.start_log_file(str(tmp_path / "serial.log"))
+        arm = app.controller.server.arm
+        away = steps_from_joints(app.profile, (20, 30, -60, 0, 0), 10)
+        arm.counters = away
+        for answer in ("no", "yes"):
+            pane.command_input.value = "@RESET"
+            await pilot.press("enter")
+            await until(pilot, lambda: isinstance(app.screen, ConfirmOverrideScreen), what="ask")
+            assert arm.counters == away and b"@RESET\r" not in app.controller.server.history
+            reason = str(app.screen.query_one("#override-reason").render())
+            assert "the arm is not at home" in reason and "zeroes the counters here" in reason
+            app.screen.query_one("#override-answer").value = answer
+            await pilot.press("enter")
+            await until(pilot, lambda: not isinstance(app.screen, ConfirmOverrideScreen))
+            if answer == "no":
+                assert "override of @RESET cancelled" in lines(pane, NOTE)[-1].note_text
+                await pilot.pause(0.05)
+                assert arm.counters == away  # a refusal sends nothing
+        await until(pilot, lambda: arm.counters == (0,) * 6, what="the confirmed reset")
+        await until(pilot, lambda: not pane.controller.lane.busy, what="the reset done")
+        logged = (tmp_path / "serial.log").read_text(encoding="utf-8")
+        assert "override of @RESET cancelled; nothing was sent" in logged
+        assert "\tOVERRIDE\tOVERRIDE confirmed by the user: sending @RESET" in logged
+        assert logged.count("\tTX\t@RESET\\r") == 1

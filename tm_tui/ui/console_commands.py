@@ -9,7 +9,13 @@ counters read first:
 - @RUN: every stored step, from where the arm stands (``ArmOperations.run_stored``);
 - @CLOSE: a full close (``ArmOperations.close_gripper``);
 - @QWRITE: the stored step itself (a MOVE step's target must be in range and clear of the
-  table and the arm), since MODE+RUN on the pendant plays it with no check of ours.
+  table and the arm), since MODE+RUN on the pendant plays it with no check of ours; a step with
+  any other opcode cannot be checked at all (MOVE is the only documented one), so it is held
+  back like a refused move.
+
+@RESET does not move the arm, but away from home it is as dangerous: it zeroes the counters
+where the arm stands, and every later check takes that pose as home. So the counters are read
+first, and away from home the reset is held back like a refused move until the user confirms.
 
 A refused move comes back as ``Blocked`` (nothing was sent). If the user confirms an override,
 ``execute_override`` sends the exact line, but only if the check still fails the same way from
@@ -40,6 +46,10 @@ class StaleCheckError(TmTuiError):
     """The arm (or its program) changed between the refused check and the override."""
 
 
+class UncheckedOpcodeError(TmTuiError):
+    """A typed @QWRITE step whose opcode is not MOVE: nothing tm-tui knows can check it."""
+
+
 @dataclass(frozen=True)
 class Done:
     """A command carried out; ``position`` is where the arm is afterwards, when known."""
@@ -56,9 +66,9 @@ class Blocked:
 
     command: CommandLine
     reason: str  # the check's words
-    kind: str  # "collision" or "limit"
+    kind: str  # "collision", "limit", "reset" (away from home) or "opcode" (not a MOVE step)
     move: str  # which move: "the move", "stored step 3", "closing the gripper"
-    start: tuple[int, ...] | None = None  # the counters it was checked from (@STEP)
+    start: tuple[int, ...] | None = None  # the counters it was checked from (@STEP, @RESET)
     target: tuple[int, ...] | None = None  # where a @STEP would end
     overridable: bool = True  # False: a counter would overflow; no confirmation helps
 
@@ -69,7 +79,10 @@ class Blocked:
 
 def _blocked(command: CommandLine, exc: TmTuiError, move: str, **kw) -> Blocked:
     result = getattr(exc, "result", None)
-    kind = getattr(result, "kind", "collision" if isinstance(exc, CollisionError) else "limit")
+    default = "collision" if isinstance(exc, CollisionError) else "limit"
+    if isinstance(exc, UncheckedOpcodeError):
+        default = "opcode"
+    kind = getattr(result, "kind", default)
     reason = getattr(result, "message", None) or str(exc).split("\n")[0]
     overridable = getattr(result, "reason", "") != "step_range" and not (
         isinstance(exc, StepRangeError) and result is None
@@ -131,6 +144,9 @@ def execute(ops: ArmOperations, command: CommandLine) -> Done | Blocked:
     if w == cmd.QDUMP:
         return Done(command, program=tuple(ops.read_program()))
     if w == cmd.RESET:
+        here = ops.read_position()
+        if any(here.steps):
+            return _reset_away_from_home(command, here.steps)
         ops.zero_here()
         return Done(command, ops.position_of((0,) * 6))
     if w == cmd.SET:
@@ -150,12 +166,25 @@ def execute(ops: ArmOperations, command: CommandLine) -> Done | Blocked:
     return Done(command)
 
 
+RESET_HAZARD = (
+    "@RESET zeroes the counters here and cuts motor current: every later check will take "
+    "this pose as home (calibrate at home: pose the arm there with the pendant first)"
+)
+
+
+def _reset_away_from_home(command: CommandLine, here: Sequence[int]) -> Blocked:
+    return Blocked(command, RESET_HAZARD, "reset", "the arm is not at home", start=tuple(here))
+
+
 def _qwrite_refusal(ops: ArmOperations, command: CommandLine) -> tuple[str, TmTuiError] | None:
-    """Why a typed @QWRITE's step is unsafe to store (None: it is safe or not a MOVE step).
+    """Why a typed @QWRITE's step is unsafe to store (None: it is a safe MOVE step).
     The moves between stored steps depend on the rest of memory; @RUN checks those."""
     record = QWriteRecord.from_words(command.args)
     if record.opcode != cmd.OPCODE_MOVE:
-        return None  # only MOVE steps are played
+        return f"stored step {record.step}", UncheckedOpcodeError(
+            f"opcode {record.opcode} is not MOVE ({cmd.OPCODE_MOVE}), the only documented "
+            f"one: what the arm does with it is unknown, so tm-tui cannot check it"
+        )
     check_speed(ops, command, record.speed)
     pose = tuple(record.positions)
     return _first_refusal(ops, [pose, pose], [f"stored step {record.step}"], from_actual=False)
@@ -219,6 +248,15 @@ def execute_override(ops: ArmOperations, blocked: Blocked) -> Done:
         timeout = ops.timeout(line, STATUS_BYTES, move_s)
         ops.link.transact(line, expect_lines=1, timeout=timeout, ok=(0, 1))
         return Done(c, ops.read_position(), overridden=True)
+    if c.word == cmd.RESET:
+        if tuple(here.steps) != tuple(blocked.start or ()) and any(here.steps):
+            raise StaleCheckError(
+                f"the arm has moved since {c.text} was checked (counters "
+                f"{list(blocked.start or ())} then, {list(here.steps)} now); nothing was sent: "
+                f"send it again to check it from here"
+            )
+        ops.zero_here()
+        return Done(c, ops.position_of((0,) * 6), overridden=True)
     if c.word == cmd.QWRITE:
         # the check of a stored step depends only on its words and the profile: it cannot
         # have changed since the user saw it, so the confirmed line is the checked line

@@ -515,6 +515,8 @@ class SerialPane(Vertical, can_focus=True):
         if blocked.start is not None and blocked.target is not None:
             details.append("from " + describe_joints(profile, blocked.start))
             details.append("to   " + describe_joints(profile, blocked.target))
+        elif blocked.start is not None:  # @RESET away from home: where "home" would be
+            details.append("here " + describe_joints(profile, blocked.start))
         self.app.push_screen(
             ConfirmOverrideScreen(blocked, details), partial(self._override_answer, blocked)
         )
