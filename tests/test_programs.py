@@ -7,6 +7,7 @@ import pytest
 
 from tm_tui.core.arm import default_profile, load_profile
 from tm_tui.core.dhfile import load_dh
+from tm_tui.core.safety import check_pose
 from tm_tui.core.teachmover import teachmover_chain
 
 PROGRAMS = Path(__file__).parents[1] / "programs"
@@ -14,7 +15,12 @@ PROGRAMS = Path(__file__).parents[1] / "programs"
 
 @pytest.mark.parametrize("path", sorted((PROGRAMS / "profiles").glob("*.toml")), ids=str)
 def test_profiles_load(path):
-    load_profile(path)
+    # a shipped profile is one the app can start with: it names its file, every joint range
+    # holds home, and home (every joint 0, gripper closed) passes its own safety check
+    profile = load_profile(path)
+    assert profile.name and profile.source == str(path)
+    assert all(lo < 0.0 <= hi or lo <= 0.0 < hi for lo, hi in profile.limits_deg)
+    assert check_pose(profile, profile.home_deg, profile.grip.min_mm).ok
 
 
 def test_teachmover_profile_matches_builtin():
@@ -42,15 +48,47 @@ def test_every_shipped_file_is_covered():
         assert sub.name in known, f"programs/{sub.name} has no loading test"
 
 
+def _installed_editable(tmp_path) -> bool | None:
+    """Whether tm-tui is installed in this interpreter as an editable (development) install;
+    None if it is not installed at all. Asked from an empty folder, so the checkout's own
+    ``tm_tui.egg-info`` is not what answers; pip records the install kind in direct_url.json."""
+    import subprocess
+    import sys
+
+    code = (
+        "import importlib.metadata as m, json, sys\n"
+        "try:\n    d = m.distribution('tm-tui')\n"
+        "except m.PackageNotFoundError:\n    sys.exit(3)\n"
+        "info = json.loads(d.read_text('direct_url.json') or '{}')\n"
+        "print(bool(info.get('dir_info', {}).get('editable')))"
+    )
+    proc = subprocess.run(
+        [sys.executable, "-c", code], cwd=tmp_path, capture_output=True, text=True
+    )
+    if proc.returncode == 3:
+        return None
+    assert proc.returncode == 0, proc.stderr
+    return proc.stdout.strip() == "True"
+
+
 def test_installed_package_carries_its_builtin_defaults(tmp_path):
     """After `pip install .` (not editable) the built-in profile and tables still load.
 
-    Runs from an empty folder so the checkout is not on sys.path; skipped where the package is
-    not installed (a development venv), which CI's Quick start line always installs.
+    Runs from an empty folder so the checkout is not on sys.path. Skipped where the package is
+    not installed, or installed editable (a development venv: its files are the checkout's,
+    so this says nothing about the wheel); CI's Quick start line installs it for real.
     """
     import subprocess
     import sys
 
+    editable = _installed_editable(tmp_path)
+    if editable is None:
+        pytest.skip("tm_tui is not installed in this interpreter")
+    if editable:
+        pytest.skip(
+            "tm-tui is an editable install here (pip install -e): this test checks the "
+            "installed package, so it runs only after `pip install .`"
+        )
     code = (
         "import tm_tui, sys; from tm_tui.core.arm import default_profile; "
         "print(tm_tui.__file__); print(default_profile().name)"
@@ -58,8 +96,6 @@ def test_installed_package_carries_its_builtin_defaults(tmp_path):
     proc = subprocess.run(
         [sys.executable, "-c", code], cwd=tmp_path, capture_output=True, text=True
     )
-    if proc.returncode != 0 and "No module named 'tm_tui'" in proc.stderr:
-        pytest.skip("tm_tui is not installed in this interpreter")
     assert proc.returncode == 0, proc.stderr
     where, name = proc.stdout.split("\n")[:2]
     assert "site-packages" in where and name == "Microbot TeachMover"

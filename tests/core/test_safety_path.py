@@ -88,6 +88,34 @@ def test_opening_the_gripper_swings_a_finger_into_the_upper_arm():
     assert check_pose(P, q, grip_at_contact - 0.05) and not check_pose(P, q, grip_at_contact + 0.05)
 
 
+def test_a_move_ending_just_inside_the_table_margin_is_refused():
+    # the hand comes straight down and stops 0.3 mm inside the margin: only the last sample
+    # of the path is inside it, so a check that skips that sample calls the move safe
+    start, end = hand_down(250, 60.0), hand_down(250, FLOOR - 0.3)
+    assert check_pose(P, start, 0.0)
+    r = check_segment(P, start, 0.0, end, 0.0)
+    assert r.kind == "collision" and r.parts[1] == "table"
+    assert r.depth_mm == pytest.approx(0.3, abs=1e-6) and r.fraction > 0.9
+    assert "within 4.7 mm of the table" in r.message
+
+
+def test_an_open_hand_rolling_near_the_table_dips_a_finger_under_it():
+    # forearm straight down, hand horizontal and open: at roll 0 and 180 the fingers are side
+    # by side, at roll 90 one hangs 38 mm lower. Only the roll moves, so the path's samples
+    # must be counted from the roll (else the move is its two ends, both safe)
+    q0, q1 = (0, 3.26, -93.26, 90, 0), (0, 3.26, -93.26, 90, 180)
+    dip = check_pose(P, (0, 3.26, -93.26, 90, 90), 76.2).clearance_mm
+    # a table set so that at roll 90 the lower finger is 2 mm under its surface
+    low = replace(P, collision=replace(C, table_z_mm=C.table_z_mm + dip + C.table_margin_mm + 2))
+    assert check_pose(low, q0, 76.2) and check_pose(low, q1, 76.2)
+    assert check_pose(low, (0, 3.26, -93.26, 90, 90), 76.2).message.endswith(
+        "finger would go 2.0 mm below the table"
+    )
+    r = check_segment(low, q0, 76.2, q1, 76.2)
+    assert r.kind == "collision" and r.parts[1] == "table" and "finger" in r.parts[0]
+    assert 0 < r.fraction < 0.5 and r.samples > 10
+
+
 def test_the_limits_of_both_ends_come_first():
     r = check_segment(P, HOME, 0, (0, 150, 0, 0, 0), 0)
     assert r.kind == "limit" and r.fraction == 1.0 and r.parts == ("shoulder",)

@@ -299,3 +299,17 @@ async def test_views_follow_a_theme_change():
         await pilot.pause()
         light = list(view.render_line(2))[0].style.bgcolor
         assert dark != light
+
+
+async def test_a_joint_jog_into_the_table_shows_a_red_collision():
+    app = app_offline()
+    async with app.run_test(size=(80, 24)) as pilot:
+        s = app.session
+        s.set_joints((0, -20, 0, 0, 0), 0)
+        s.set_step("coarse")
+        await pilot.press("2", "left")  # the shoulder 10 deg down: the hand into the table
+        await pilot.pause()
+        assert s.target.status is TargetStatus.COLLISION and s.q_deg[1] == pytest.approx(-20)
+        line = app.query_one(CommandPane).target_line.render()
+        assert "collision" in line.plain and "joint limit" not in line.plain
+        assert any("red" in str(span.style) for span in line.spans)

@@ -146,3 +146,23 @@ def test_esc_on_runs_still_waiting_tells_the_panes_waiting_for_them(virtual):
     wait_for(lambda: len(outcomes) == 3 and failures and not ctl.lane.busy, what="every outcome")
     assert all("nothing was sent" in str(o) for o in [*outcomes, *failures])
     assert wire.sent() == [b"@READ\r"]  # only Esc's read of where the arm came to rest
+
+
+def test_an_earlier_esc_does_not_cancel_the_next_run(virtual):
+    # Esc with nothing running; the run started afterwards is a new one and must move
+    from dataclasses import dataclass
+
+    @dataclass(frozen=True)
+    class Way:
+        q_deg: tuple = (10.0, 30.0, -60.0, 0.0, 0.0)
+        grip_mm: float = 5.0
+        speed: int | None = None
+
+    session, ctl, wire = virtual
+    ctl.stop()
+    wait_for(lambda: not ctl.lane.busy, what="Esc's read")
+    outcomes = []
+    ctl.run_sequence([Way()], done=outcomes.append)
+    wait_for(lambda: outcomes, what="the run")
+    assert not outcomes[0].cancelled and outcomes[0].moves_done == outcomes[0].moves_total
+    assert ctl.server.arm.counters[0] == 196  # trunk 10 deg: the waypoint was reached

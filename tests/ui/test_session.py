@@ -208,3 +208,21 @@ def test_disconnect_drops_live_link(session):
     session.set_live_link(True)
     session.set_connection(Connection("port", "/dev/ttyUSB0", ArmState.ERROR, "unplugged"))
     assert not session.live_link
+
+
+def test_a_joint_jog_into_the_table_is_a_red_collision_not_a_limit(session):
+    # the shoulder's lowest angle is inside its range, but the straight arm meets the table
+    session.set_joints((0, -20, 0, 0, 0), 0)
+    q_before = session.q
+    assert not session.jog_joint(1, -10.0)
+    t = session.target
+    assert t.status is TargetStatus.COLLISION and t.status.style == "red"
+    assert "table" in t.reason and session.q == q_before
+
+
+def test_a_target_only_a_joint_limit_forbids_is_a_limit_not_unreachable(session):
+    # the arm reaches the point, but only with the roll past its range
+    assert not session.set_target(300, 0, 150, 0, 400)
+    t = session.target
+    assert t.status is TargetStatus.LIMIT and t.status.style == "yellow"
+    assert "roll" in t.reason

@@ -16,7 +16,7 @@ from tm_tui.ui.file_dialogs import ConfirmScreen
 from tm_tui.ui.session import ArmState
 from tm_tui.ui.waypoints_pane import WaypointsPane
 
-from .serial_helpers import connected_session
+from .serial_helpers import connected_session, wait_for
 
 EXAMPLE = Path("programs/waypoints/pick_and_place.toml")
 SPEEDUP = 200.0  # the virtual arm moves 200 times faster than a real one
@@ -169,10 +169,8 @@ def test_controller_download_and_run_stored_report_through_done(linked):
     ctl.download(rows, progress=lambda i, n: progress.append(i), done=results.append)
     ctl.run_stored(done=results.append)
     ctl.read_position(done=results.append)
-    assert ctl.lane.idle.wait(10) or True
-    end = time.monotonic() + 10
-    while len(results) < 3 and time.monotonic() < end:
-        time.sleep(0.01)
+    wait_for(lambda: len(results) == 3, 10, "the download, the run and the read to report")
+    assert ctl.lane.idle.wait(10), "the lane stays busy after its three jobs reported"
     report, stored_end, read = results
     assert report.ok and len(report.written) == 9 and progress == list(range(1, 10))
     last = plan_download(session.profile, session.program)[-1].positions
