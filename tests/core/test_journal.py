@@ -295,3 +295,54 @@ def test_find_all_lists_every_crashed_session_newest_first(program_file, state, 
     j2.close()
     found = find_all_recoverable(state_folder=state)
     assert [r.program_path for r in found] == [None, program_file.resolve()]
+
+
+def test_each_change_is_synced_to_disk_before_the_edit_returns(program_file, state, monkeypatch):
+    # what reaches the disk, in order: every write of the journal is followed by a sync of it
+    # before the edit returns, and a new journal file is synced before it is renamed into place
+    import os
+
+    events = []
+    real_write, real_replace = os.write, os.replace
+    real_syncs = {name: getattr(os, name) for name in ("fsync", "fdatasync") if hasattr(os, name)}
+
+    def write(fd, data):
+        events.append(("write", fd))
+        return real_write(fd, data)
+
+    def replace(src, dst):
+        events.append(("rename", str(dst)))
+        return real_replace(src, dst)
+
+    def syncer(name):
+        def sync(fd):
+            events.append(("sync", fd))
+            return real_syncs[name](fd)
+
+        return sync
+
+    monkeypatch.setattr(os, "write", write)
+    monkeypatch.setattr(os, "replace", replace)
+    for name in real_syncs:
+        monkeypatch.setattr(os, name, syncer(name))
+    ed, j = open_with_journal(program_file, state)
+    for change in (lambda: ed.add(B), lambda: ed.set_grip(2, 7.0)):
+        events.clear()
+        change()
+        writes = [i for i, (kind, _) in enumerate(events) if kind == "write"]
+        assert writes, "the change was not written to the journal"
+        last = writes[-1]
+        fd = events[last][1]
+        assert ("sync", fd) in events[last + 1 :], f"journal not synced after its write: {events}"
+        renames = [i for i, e in enumerate(events) if e == ("rename", str(j.path))]
+        for r in renames:  # a new journal file: its bytes are synced before the rename
+            assert any(kind == "sync" for kind, _ in events[:r])
+
+
+def test_a_journal_is_readable_by_its_owner_only(program_file, state):
+    # it holds the program's contents: it must not be more readable than the user's own files
+    import stat
+
+    ed, j = open_with_journal(program_file, state)
+    ed.add(B)
+    assert stat.S_IMODE(j.path.stat().st_mode) == 0o600

@@ -145,6 +145,20 @@ def test_samples_are_dense_enough_that_nothing_jumps_more_than_the_path_step():
     assert check_segment(finer, start, 0.0, end, 76.2).samples == pytest.approx(2 * n, rel=0.01)
 
 
+def test_opening_the_gripper_alone_is_sampled_as_densely():
+    # only the grip changes: the fingers still must not jump more than the path step
+    q = (0.0, 30.0, -60.0, 0.0, 0.0)
+    r = check_segment(P, q, 0.0, q, 76.2)
+    assert r.kind == "ok"
+    S = steps_float_batch(P, np.array([q, q]), np.array([0.0, 76.2]))
+    points = []
+    for t in np.linspace(0, 1, r.samples):
+        qq, g = joints_from_steps(P, S[0] + t * (S[1] - S[0]))
+        points.append([p for c in collision_capsules(P, qq, g) for p in (c.p0, c.p1)])
+    jumps = np.linalg.norm(np.diff(np.array(points), axis=0), axis=2)
+    assert jumps.max() <= C.path_step_mm
+
+
 def test_a_trunk_swing_changes_no_distance():
     a, b = (-90.0, 20.0, -60.0, -30.0, 0.0), (90.0, 20.0, -60.0, -30.0, 0.0)
     r = check_segment(P, a, 10.0, b, 10.0)

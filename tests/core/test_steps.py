@@ -79,3 +79,13 @@ def test_out_of_range_values_name_the_joint():
 def test_counts_beyond_16_bits_are_refused():
     with pytest.raises(StepRangeError, match="trunk motor would need"):
         steps_from_joints(P, (2000, 0, 0, 0, 0), 0, check=False)
+
+
+def test_a_joint_just_past_its_limit_is_refused():
+    lo, hi = P.joints[1].min_deg, P.joints[1].max_deg
+    assert steps_from_joints(P, (0, hi, -140, 0, 0), 0)  # on the limit: fine
+    for past in (hi + 0.01, hi + 0.5):
+        with pytest.raises(JointLimitError, match="shoulder"):
+            steps_from_joints(P, (0, past, -140, 0, 0), 0)
+    with pytest.raises(JointLimitError, match="shoulder"):
+        steps_from_joints(P, (0, lo - 0.5, 0, 0, 0), 0)

@@ -210,3 +210,19 @@ def test_line_settings_label_and_wire_time(server):
     for bad in ({"bytesize": 9}, {"parity": "X"}, {"stopbits": 3}):
         with pytest.raises(Exception, match="cannot open .* with these settings"):
             Link.open(server.port, **bad)
+
+
+def test_input_bits_show_without_a_pendant_key(profile):
+    d = Decoder(profile)
+    d.sent(b"@READ\r")
+    d.received(b"1\r")
+    text = d.received(b"0,0,0,0,0,0,6").text
+    assert "inputs 00000110" in text and "pendant key" not in text
+
+
+def test_a_move_backwards_takes_as_long_as_forwards(profile):
+    d = Decoder(profile)
+    forwards = d.sent(b"@STEP 240,1000,0,0,0,0,0\r").text
+    backwards = d.sent(b"@STEP 240,-1000,0,0,0,0,0\r").text
+    seconds = profile.speed.move_seconds(1000, 240)
+    assert f"(about {seconds:.1f} s)" in forwards and f"(about {seconds:.1f} s)" in backwards

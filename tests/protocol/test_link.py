@@ -6,7 +6,7 @@ import threading
 import pytest
 
 from tm_tui.emulator import start_virtual_arm
-from tm_tui.protocol.commands import encode_read, encode_step
+from tm_tui.protocol.commands import encode_close, encode_read, encode_step
 from tm_tui.protocol.errors import (
     ArmStatusError,
     LinkDisconnectedError,
@@ -177,3 +177,49 @@ def test_busy_both_ways_with_other_serial_programs(server):
             with pytest.raises(serial.SerialException, match="busy"):
                 serial.Serial(server.port, 9600)
     serial.Serial(server.port, 9600).close()  # released on close
+
+
+def test_a_status_other_than_ok_raises_whatever_digit_it_is(link):
+    # @CLOSE with nothing between the fingers answers 0: a failure unless the caller allows it
+    with pytest.raises(ArmStatusError) as info:
+        link.transact(encode_close(), expect_lines=1, timeout=5)
+    assert info.value.status == 0
+    assert link.transact(encode_close(), expect_lines=1, timeout=5, ok=(0, 1)) == ["0"]
+
+
+def test_lines_beyond_the_reply_are_stale_for_the_next_command(server, link):
+    assert link.transact(encode_read(), expect_lines=1, timeout=1) == ["1"]  # the data line left
+    server.arm.counters = (7, 0, 0, 0, 0, 0)
+    assert link.transact(encode_read(), expect_lines=2, timeout=1) == ["1", "7,0,0,0,0,0,0"]
+    assert link.stale_bytes == len(b"0,0,0,0,0,0,0\r")  # counted (and logged), never taken
+
+
+def test_a_line_without_its_cr_is_not_sent(link, wire):
+    with pytest.raises(ValueError, match="ends with CR"):
+        link.transact(b"@READ", expect_lines=2, timeout=1)
+    assert wire.sent() == []
+
+
+def test_a_data_line_that_is_not_numbers_is_a_protocol_error():
+    # a peer on a raw pty that answers a good status and then line noise
+    import tty
+
+    master, slave = os.openpty()
+    tty.setraw(slave)
+
+    def peer():
+        got = b""
+        while not got.endswith(b"\r"):
+            got += os.read(master, 64)
+        os.write(master, b"1\r0,0,x,0\r")
+
+    thread = threading.Thread(target=peer, daemon=True)
+    try:
+        with Link.open(os.ttyname(slave), exclusive=False) as lk:
+            thread.start()
+            with pytest.raises(ProtocolError, match="not a line of comma-separated integers"):
+                lk.transact(encode_read(), expect_lines=2, timeout=2)
+    finally:
+        thread.join(2)
+        os.close(master)
+        os.close(slave)

@@ -226,3 +226,11 @@ def test_a_target_only_a_joint_limit_forbids_is_a_limit_not_unreachable(session)
     t = session.target
     assert t.status is TargetStatus.LIMIT and t.status.style == "yellow"
     assert "roll" in t.reason
+
+
+def test_a_ghost_shows_when_only_the_grip_differs(session):
+    # the arm stands where the model does but its gripper is open wider
+    session.set_actual(session.q_deg, session.grip_mm + 10)
+    assert session.ghost_differs
+    session.set_actual(session.q_deg, session.grip_mm + 0.2)  # within a half-step or so
+    assert not session.ghost_differs
