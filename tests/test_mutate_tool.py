@@ -24,8 +24,9 @@ def test_every_mutant_names_real_files_and_changes_something():
         assert m.tests and all((ROOT / t).exists() for t in m.tests), m.id
 
 
-def test_killed_survived_and_stale_and_the_code_is_left_as_it_was(tmp_path):
+def test_killed_survived_and_stale_and_the_code_is_left_as_it_was(tmp_path, monkeypatch):
     tool = load_tool()
+    monkeypatch.setenv("PYTEST_DISABLE_PLUGIN_AUTOLOAD", "1")  # the tiny tree needs none
     (tmp_path / "pkg").mkdir()
     (tmp_path / "pkg" / "__init__.py").write_text("")
     code = "def add(a, b):\n    return a + b\n"
