@@ -248,3 +248,19 @@ def test_a_letter_symbol_typed_with_its_command_is_not_part_of_the_word():
     assert (step.symbol, step.word) == ("B", c.STEP) and step.encode() == b"BSTEP 240,1,0,0,0,0,0\r"
     assert parse_command("READ", "B").encode() == b"BREAD\r"  # no symbol typed: the one in use
     assert parse_command("RESET", "R").encode() == b"RRESET\r"  # a whole word stays a word
+
+
+def test_input_bits_show_without_a_pendant_key(profile):
+    d = Decoder(profile)
+    d.sent(b"@READ\r")
+    d.received(b"1\r")
+    text = d.received(b"0,0,0,0,0,0,6").text
+    assert "inputs 00000110" in text and "pendant key" not in text
+
+
+def test_a_move_backwards_takes_as_long_as_forwards(profile):
+    d = Decoder(profile)
+    forwards = d.sent(b"@STEP 240,1000,0,0,0,0,0\r").text
+    backwards = d.sent(b"@STEP 240,-1000,0,0,0,0,0\r").text
+    seconds = profile.speed.move_seconds(1000, 240)
+    assert f"(about {seconds:.1f} s)" in forwards and f"(about {seconds:.1f} s)" in backwards

@@ -274,3 +274,29 @@ def test_a_typed_line_that_cannot_be_read_changes_nothing(session):
     assert not session.go_to_typed("x=300 q2=30")
     assert session.target == before and session.q_deg == (0, 0, 0, 0, 0)
     assert "x" in session.message.text and "q2" in session.message.text
+
+
+def test_a_joint_jog_into_the_table_is_a_red_collision_not_a_limit(session):
+    # the shoulder's lowest angle is inside its range, but the straight arm meets the table
+    session.set_joints((0, -20, 0, 0, 0), 0)
+    q_before = session.q
+    assert not session.jog_joint(1, -10.0)
+    t = session.target
+    assert t.status is TargetStatus.COLLISION and t.status.style == "red"
+    assert "table" in t.reason and session.q == q_before
+
+
+def test_a_target_only_a_joint_limit_forbids_is_a_limit_not_unreachable(session):
+    # the arm reaches the point, but only with the roll past its range
+    assert not session.set_target(300, 0, 150, 0, 400)
+    t = session.target
+    assert t.status is TargetStatus.LIMIT and t.status.style == "yellow"
+    assert "roll" in t.reason
+
+
+def test_a_ghost_shows_when_only_the_grip_differs(session):
+    # the arm stands where the model does but its gripper is open wider
+    session.set_actual(session.q_deg, session.grip_mm + 10)
+    assert session.ghost_differs
+    session.set_actual(session.q_deg, session.grip_mm + 0.2)  # within a half-step or so
+    assert not session.ghost_differs
