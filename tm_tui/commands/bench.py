@@ -8,9 +8,11 @@ import json
 import pkgutil
 import sys
 
-from tm_tui.cli import EXIT_OK
+from tm_tui.commands.common import fail_usage
+from tm_tui.exit_codes import EXIT_OK
 
 ORDER = 90
+GLOBAL_OPTIONS: dict[str, str | None] = {}  # the figures are of the built-in TeachMover
 
 
 def add_parser(sub) -> argparse.ArgumentParser:
@@ -40,11 +42,7 @@ def run(args: argparse.Namespace) -> int:
     chosen = args.only or suites()
     unknown = set(chosen) - set(suites())
     if unknown:
-        print(
-            f"tm-tui: unknown bench suite {sorted(unknown)[0]!r}; choose from {suites()}",
-            file=sys.stderr,
-        )
-        return 2
+        return fail_usage(f"unknown bench suite {sorted(unknown)[0]!r}; choose from {suites()}")
     rows = []
     for name in chosen:
         module = importlib.import_module(f"tm_tui.bench.{name}")

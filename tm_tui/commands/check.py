@@ -4,11 +4,12 @@ from __future__ import annotations
 
 import argparse
 
-from tm_tui.cli import EXIT_FAILED, EXIT_OK
-from tm_tui.commands.common import UsageError, fail_usage, print_json
+from tm_tui.commands.common import print_json
 from tm_tui.commands.program_io import add_file_argument, load_checked
+from tm_tui.exit_codes import EXIT_FAILED, EXIT_OK
 
 ORDER = 30
+GLOBAL_OPTIONS = {"profile": None}
 
 
 def add_parser(sub) -> argparse.ArgumentParser:
@@ -30,10 +31,7 @@ def run(args: argparse.Namespace) -> int:
     from tm_tui.core.program import pose_of
     from tm_tui.core.teachmover import TeachMover
 
-    try:
-        checked = load_checked(args)
-    except UsageError as exc:
-        return fail_usage(str(exc))
+    checked = load_checked(args)
     profile, program, report, loop = checked.profile, checked.program, checked.report, checked.loop
     arm = TeachMover(profile)
     seconds = run_seconds(plan_moves(profile, program))

@@ -1,30 +1,24 @@
-"""Helpers shared by the subcommands: argument parsing, profile loading, errors to exit codes."""
+"""Helpers shared by the subcommands: profile loading, errors to exit codes, output."""
 
 from __future__ import annotations
 
 import argparse
 import json
 import sys
-from typing import Any
+from typing import Any, NoReturn
 
-from tm_tui.cli import EXIT_USAGE
+from tm_tui.exit_codes import UsageError
 
-
-class UsageError(Exception):
-    """Bad arguments found after argparse (a malformed vector, a bad file): exit code 2."""
-
-
-def floats(text: str, count: int | None = None, what: str = "values") -> list[float]:
-    """Parse '0,10,-20' into floats; argparse type helper with a message a person can act on."""
-    try:
-        values = [float(v) for v in text.replace(" ", "").split(",") if v != ""]
-    except ValueError:
-        raise argparse.ArgumentTypeError(
-            f"{what} must be numbers separated by commas, like 0,10,-20 (got {text!r})"
-        ) from None
-    if count is not None and len(values) != count:
-        raise argparse.ArgumentTypeError(f"expected {count} {what}, got {len(values)} ({text!r})")
-    return values
+__all__ = [
+    "UsageError",
+    "console",
+    "fail_usage",
+    "fixed",
+    "line_baud",
+    "load_profile_arg",
+    "matrix_text",
+    "print_json",
+]
 
 
 def load_profile_arg(args: argparse.Namespace):
@@ -33,7 +27,7 @@ def load_profile_arg(args: argparse.Namespace):
     from tm_tui.core.errors import ProfileError
 
     path = getattr(args, "profile", None)
-    if not path:
+    if path is None:
         return default_profile()
     try:
         return load_profile(path)
@@ -41,9 +35,24 @@ def load_profile_arg(args: argparse.Namespace):
         raise UsageError(str(exc)) from None
 
 
-def fail_usage(message: str) -> int:
-    print(f"tm-tui: {message}", file=sys.stderr)
-    return EXIT_USAGE
+def line_baud(args: argparse.Namespace, profile) -> int:
+    """The baud rate to open the line at: --baud if given (one the arm can be switched to, or
+    the profile's own), else the profile's. A rate the arm cannot take is a UsageError."""
+    from tm_tui.core.baud import baud_problem
+
+    chosen = getattr(args, "baud", None)
+    if chosen is None:
+        return profile.serial.baud
+    problem = baud_problem(chosen, profile.serial.baud)
+    if problem:
+        raise UsageError(f"--baud {chosen}: {problem}")
+    return chosen
+
+
+def fail_usage(message: str) -> NoReturn:
+    """Bad arguments or a bad file: the command line prints the command's usage line and this
+    message and exits with code 2 (``return fail_usage(...)`` reads as what it does)."""
+    raise UsageError(message)
 
 
 def print_json(obj: Any) -> None:
@@ -57,7 +66,12 @@ def console():
     return Console(highlight=False)
 
 
+def fixed(value: float, digits: int = 3) -> str:
+    """A number with ``digits`` decimals, never ``-0.000`` (a -1e-17 of rounding noise)."""
+    return f"{round(value, digits) + 0.0:.{digits}f}"
+
+
 def matrix_text(T, digits: int = 3) -> str:
     """A 4x4 matrix as aligned text rows."""
     width = digits + 6  # sign, up to four integer digits (mm), point
-    return "\n".join(" ".join(f"{v + 0.0: {width}.{digits}f}" for v in row) for row in T)
+    return "\n".join(" ".join(fixed(v, digits).rjust(width) for v in row) for row in T)

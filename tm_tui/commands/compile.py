@@ -5,11 +5,12 @@ from __future__ import annotations
 import argparse
 import sys
 
-from tm_tui.cli import EXIT_FAILED, EXIT_OK
-from tm_tui.commands.common import UsageError, fail_usage
+from tm_tui.commands.common import fail_usage
 from tm_tui.commands.program_io import add_file_argument, load_checked, refuse_unsafe, warn
+from tm_tui.exit_codes import EXIT_FAILED, EXIT_OK
 
 ORDER = 33
+GLOBAL_OPTIONS = {"profile": None}
 
 
 def add_parser(sub) -> argparse.ArgumentParser:
@@ -45,10 +46,7 @@ def run(args: argparse.Namespace) -> int:
         return fail_usage("--run starts a program stored in the arm's memory: add --offline")
     if args.csv and (args.offline or args.run):
         return fail_usage("--csv prints the grid; it does not go with --offline or --run")
-    try:
-        checked = load_checked(args)
-    except UsageError as exc:
-        return fail_usage(str(exc))
+    checked = load_checked(args)
     profile, program, report = checked.profile, checked.program, checked.report
     if args.csv:
         from tm_tui.core.program import program_csv, waypoint_statuses

@@ -8,10 +8,12 @@ import math
 import sys
 from pathlib import Path
 
-from tm_tui.cli import EXIT_OK
-from tm_tui.commands.common import UsageError, console, fail_usage, floats, print_json
+from tm_tui.commands import arguments
+from tm_tui.commands.common import UsageError, console, fail_usage, print_json
+from tm_tui.exit_codes import EXIT_OK
 
 ORDER = 25
+GLOBAL_OPTIONS: dict[str, str | None] = {}  # a D-H table is its own arm: no profile, no port
 
 
 def add_parser(sub) -> argparse.ArgumentParser:
@@ -23,10 +25,16 @@ def add_parser(sub) -> argparse.ArgumentParser:
         "transform A_i of every frame relative to its parent and the cumulative T_0i. "
         "With no table, list the presets.",
     )
-    p.add_argument("table", nargs="?", metavar="FILE|PRESET", help="a D-H table file or a preset")
+    p.add_argument(
+        "table",
+        nargs="?",
+        type=arguments.file_name,
+        metavar="FILE|PRESET",
+        help="a D-H table file or a preset",
+    )
     p.add_argument(
         "--q",
-        type=lambda s: floats(s, what="joint values"),
+        type=arguments.number_list(what="joint values"),
         metavar="Q1,Q2,...",
         help="joint values (deg for revolute, mm for prismatic joints), e.g. 0,30,-45,0,0",
     )

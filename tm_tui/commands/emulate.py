@@ -12,20 +12,12 @@ import sys
 import threading
 import time
 
-from tm_tui.cli import EXIT_FAILED, EXIT_OK
-from tm_tui.commands.common import UsageError, fail_usage, load_profile_arg
+from tm_tui.commands import arguments
+from tm_tui.commands.common import fail_usage, line_baud, load_profile_arg
+from tm_tui.exit_codes import EXIT_FAILED, EXIT_OK
 
 ORDER = 40
-
-
-def _positive(text: str) -> float:
-    try:
-        value = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
-    if not value > 0:
-        raise argparse.ArgumentTypeError(f"must be positive, got {text}")
-    return value
+GLOBAL_OPTIONS = {"profile": None, "baud": "baud rate for --line-rate (default: the profile's)"}
 
 
 def _port(text: str) -> int:
@@ -46,7 +38,12 @@ def add_parser(sub) -> argparse.ArgumentParser:
         "pseudo-terminal. The first line printed is the device to open (with picocom, "
         "pyserial's miniterm, tm-tui --port, or your own program). Ctrl-C stops it.",
     )
-    p.add_argument("--link", metavar="PATH", help="also make a symlink PATH to the device")
+    p.add_argument(
+        "--link",
+        metavar="PATH",
+        type=arguments.file_name,
+        help="also make a symlink PATH to the device",
+    )
     p.add_argument(
         "--tcp",
         metavar="PORT",
@@ -56,7 +53,7 @@ def add_parser(sub) -> argparse.ArgumentParser:
     p.add_argument(
         "--speedup",
         metavar="N",
-        type=_positive,
+        type=arguments.positive,
         default=1.0,
         help="move N times faster than the real arm (demos, tests)",
     )
@@ -65,11 +62,10 @@ def add_parser(sub) -> argparse.ArgumentParser:
         action="store_true",
         help="pace input and output at the baud rate, as a real serial line would",
     )
-    p.add_argument("--baud", type=int, metavar="N", help="baud for --line-rate (default: 9600)")
     p.add_argument(
         "--object-width",
         metavar="MM",
-        type=float,
+        type=arguments.positive,
         help="an object of this width between the fingers (@CLOSE grips it)",
     )
     p.add_argument("--quiet", action="store_true", help="do not log commands to stderr")
@@ -79,14 +75,10 @@ def add_parser(sub) -> argparse.ArgumentParser:
 def run(args: argparse.Namespace) -> int:
     from tm_tui.emulator import start_virtual_arm
 
-    try:
-        profile = load_profile_arg(args)
-    except UsageError as exc:
-        return fail_usage(str(exc))
-    if args.tcp is not None and args.link:
+    profile = load_profile_arg(args)
+    baud = line_baud(args, profile)
+    if args.tcp is not None and args.link is not None:
         return fail_usage("--link makes a symlink to a pty; it cannot be used with --tcp")
-    if args.baud is not None and args.baud <= 0:
-        return fail_usage(f"--baud must be positive, got {args.baud}")
 
     def log_event(kind: str, data: bytes) -> None:
         stamp = time.strftime("%H:%M:%S") + f".{int(time.time() * 1000) % 1000:03d}"
@@ -99,7 +91,7 @@ def run(args: argparse.Namespace) -> int:
             profile,
             speedup=args.speedup,
             line_rate=args.line_rate,
-            baud=args.baud,
+            baud=baud,
             link=args.link,
             tcp_port=args.tcp,
             object_width_mm=args.object_width,
@@ -112,7 +104,6 @@ def run(args: argparse.Namespace) -> int:
         return EXIT_FAILED
     print(server.port, flush=True)
     where = f" (also {args.link})" if args.link else ""
-    baud = args.baud or profile.serial.baud
     print(
         f"virtual {profile.name} on {server.port}{where}: {baud} baud 8N1, command symbol "
         f"{server.arm.symbol!r}, memory {profile.program_steps} steps, speedup {args.speedup:g}"

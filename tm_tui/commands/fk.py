@@ -5,18 +5,20 @@ from __future__ import annotations
 import argparse
 import math
 
-from tm_tui.cli import EXIT_OK
+from tm_tui.commands import arguments
 from tm_tui.commands.common import (
     UsageError,
     console,
     fail_usage,
-    floats,
+    fixed,
     load_profile_arg,
     matrix_text,
     print_json,
 )
+from tm_tui.exit_codes import EXIT_OK
 
 ORDER = 10
+GLOBAL_OPTIONS = {"profile": "arm profile TOML for the TeachMover (not with --dh)"}
 
 
 def add_parser(sub) -> argparse.ArgumentParser:
@@ -29,11 +31,16 @@ def add_parser(sub) -> argparse.ArgumentParser:
     p.add_argument(
         "--q",
         required=True,
-        type=lambda s: floats(s, what="joint values"),
+        type=arguments.number_list(what="joint values"),
         metavar="Q1,Q2,...",
         help="joint values, e.g. 0,10,-20,5,0",
     )
-    p.add_argument("--dh", metavar="FILE", help="a D-H table file (default: the TeachMover)")
+    p.add_argument(
+        "--dh",
+        metavar="FILE",
+        type=arguments.file_name,
+        help="a D-H table file (default: the TeachMover)",
+    )
     p.add_argument("--json", action="store_true", help="machine-readable output")
     return p
 
@@ -43,8 +50,10 @@ def run(args: argparse.Namespace) -> int:
     from tm_tui.core.errors import DHFileError, ProfileError
     from tm_tui.core.teachmover import TeachMover
 
+    if args.dh is not None and args.profile is not None:
+        return fail_usage("--dh gives the arm and --profile the TeachMover's profile: choose one")
     try:
-        if args.dh:
+        if args.dh is not None:
             chain = load_dh(args.dh)
             arm = None
         else:
@@ -88,10 +97,10 @@ def run(args: argparse.Namespace) -> int:
     con = console()
     x, y, z = out["tip_mm"]
     title = f"{chain.name or 'D-H chain'} ({chain.convention} D-H)"
-    con.print(f"[bold]{title}[/]  q = {', '.join(f'{v:g}' for v in args.q)}")
-    line = f"tip  x = {x:.3f} mm   y = {y:.3f} mm   z = {z:.3f} mm"
+    con.print(f"[bold]{title}[/]  q = {', '.join(f'{v + 0.0:g}' for v in args.q)}")
+    line = f"tip  x = {fixed(x)} mm   y = {fixed(y)} mm   z = {fixed(z)} mm"
     if arm is not None:
-        line += f"   pitch = {out['pitch_deg']:.3f} deg   roll = {out['roll_deg']:.3f} deg"
+        line += f"   pitch = {fixed(out['pitch_deg'])} deg   roll = {fixed(out['roll_deg'])} deg"
     con.print(line)
     if not limits:
         con.print(f"[yellow]outside the joint limits: {limits.message}[/]")

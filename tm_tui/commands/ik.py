@@ -5,17 +5,12 @@ from __future__ import annotations
 import argparse
 import math
 
-from tm_tui.cli import EXIT_OK, EXIT_UNREACHABLE
-from tm_tui.commands.common import (
-    UsageError,
-    console,
-    fail_usage,
-    floats,
-    load_profile_arg,
-    print_json,
-)
+from tm_tui.commands import arguments
+from tm_tui.commands.common import console, fixed, load_profile_arg, print_json
+from tm_tui.exit_codes import EXIT_OK, EXIT_UNREACHABLE
 
 ORDER = 20
+GLOBAL_OPTIONS = {"profile": None}
 
 
 def add_parser(sub) -> argparse.ArgumentParser:
@@ -29,15 +24,17 @@ def add_parser(sub) -> argparse.ArgumentParser:
     p.add_argument(
         "--xyz",
         required=True,
-        type=lambda s: floats(s, 3, "coordinates"),
+        type=arguments.number_list(3, "coordinates"),
         metavar="X,Y,Z",
         help="tip position in mm, e.g. 300,0,150",
     )
-    p.add_argument("--pitch", type=float, default=0.0, help="pitch to ground, deg (default 0)")
-    p.add_argument("--roll", type=float, default=0.0, help="roll, deg (default 0)")
+    p.add_argument(
+        "--pitch", type=arguments.finite, default=0.0, help="pitch to ground, deg (default 0)"
+    )
+    p.add_argument("--roll", type=arguments.finite, default=0.0, help="roll, deg (default 0)")
     p.add_argument(
         "--near",
-        type=lambda s: floats(s, 5, "joint values"),
+        type=arguments.number_list(5, "joint values"),
         metavar="Q1,...,Q5",
         help="order the solutions by closeness to these joints (deg)",
     )
@@ -49,10 +46,7 @@ def run(args: argparse.Namespace) -> int:
     from tm_tui.core.errors import UnreachableError
     from tm_tui.core.teachmover import TeachMover
 
-    try:
-        arm = TeachMover(load_profile_arg(args))
-    except UsageError as exc:
-        return fail_usage(str(exc))
+    arm = TeachMover(load_profile_arg(args))
     x, y, z = args.xyz
     near = [math.radians(v) for v in args.near] if args.near else None
     target = {"xyz_mm": [x, y, z], "pitch_deg": args.pitch, "roll_deg": args.roll}
@@ -99,6 +93,6 @@ def run(args: argparse.Namespace) -> int:
     for n in names:
         table.add_column(f"{n} (deg)", justify="right")
     for i, s in enumerate(sols, start=1):
-        table.add_row(str(i), s.branch, *(f"{v:.3f}" for v in s.q_deg))
+        table.add_row(str(i), s.branch, *(fixed(v) for v in s.q_deg))
     console().print(table)
     return EXIT_OK

@@ -6,6 +6,7 @@ import argparse
 import sys
 from dataclasses import dataclass
 
+from tm_tui.commands import arguments
 from tm_tui.commands.common import UsageError, load_profile_arg
 
 
@@ -30,7 +31,9 @@ class Checked:
 
 
 def add_file_argument(p: argparse.ArgumentParser) -> None:
-    p.add_argument("file", metavar="FILE", help="a waypoint program (TOML)")
+    p.add_argument(
+        "file", metavar="FILE", type=arguments.file_name, help="a waypoint program (TOML)"
+    )
 
 
 def load_checked(args: argparse.Namespace) -> Checked:

@@ -8,10 +8,11 @@ from __future__ import annotations
 import argparse
 import sys
 
-from tm_tui.cli import EXIT_FAILED, EXIT_OK
 from tm_tui.commands.common import UsageError, fail_usage, load_profile_arg
+from tm_tui.exit_codes import EXIT_FAILED, EXIT_OK
 
 ORDER = 38
+GLOBAL_OPTIONS = {"profile": None}
 
 
 def add_parser(sub) -> argparse.ArgumentParser:

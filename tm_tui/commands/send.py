@@ -15,12 +15,16 @@ import sys
 import threading
 import time
 
-from tm_tui.cli import EXIT_FAILED, EXIT_OK
-from tm_tui.commands.common import UsageError, fail_usage
+from tm_tui.commands.common import fail_usage, line_baud
 from tm_tui.commands.program_io import add_file_argument, load_checked, refuse_unsafe, warn
+from tm_tui.exit_codes import EXIT_FAILED, EXIT_OK, EXIT_STOPPED
 
 ORDER = 36
-EXIT_STOPPED = 130  # stopped by Ctrl-C, as the shell reports an interrupted command
+GLOBAL_OPTIONS = {
+    "profile": None,
+    "port": "serial port or pyserial URL of the arm (e.g. /dev/ttyUSB0; the virtual arm's pty)",
+    "baud": None,
+}
 
 
 def add_parser(sub) -> argparse.ArgumentParser:
@@ -34,13 +38,6 @@ def add_parser(sub) -> argparse.ArgumentParser:
         "safety check refuses, 2 for a bad file or arguments, 130 when stopped with Ctrl-C.",
     )
     add_file_argument(p)
-    p.add_argument(
-        "--port",
-        dest="send_port",
-        metavar="DEVICE",
-        help="serial port or pyserial URL of the arm (e.g. /dev/ttyUSB0; the virtual arm's pty)",
-    )
-    p.add_argument("--baud", dest="send_baud", type=int, metavar="N", help="default: profile's")
     p.add_argument("--offline", action="store_true", help="store the program in the arm's memory")
     p.add_argument("--run", action="store_true", help="with --offline: then play it (@RUN)")
     p.add_argument("--no-verify", action="store_true", help="with --offline: skip the read-back")
@@ -97,8 +94,8 @@ def run(args: argparse.Namespace) -> int:
     from tm_tui.protocol.link import Link
     from tm_tui.protocol.operations import ArmOperations
 
-    port = args.send_port or getattr(args, "port", None)
-    if not port:
+    port = args.port
+    if port is None:
         return fail_usage(
             "send needs --port DEVICE (the arm's serial port); to try it without an arm, "
             "start `tm-tui emulate` and give the device it prints"
@@ -107,11 +104,9 @@ def run(args: argparse.Namespace) -> int:
         return fail_usage("--run plays a program stored in the arm's memory: add --offline")
     if args.no_verify and not args.offline:
         return fail_usage("--no-verify is for --offline downloads")
-    try:
-        checked = load_checked(args)
-    except UsageError as exc:
-        return fail_usage(str(exc))
+    checked = load_checked(args)
     profile, program = checked.profile, checked.program
+    baud = line_baud(args, profile)  # before any check that could take a while
     if not checked.ok:
         refuse_unsafe(checked, "send it")
         return EXIT_FAILED
@@ -123,7 +118,6 @@ def run(args: argparse.Namespace) -> int:
             return EXIT_FAILED
     # every speed resolved here, so the arm gets exactly what the program says
     rows = [replace(wp, speed=program.speed_of(i)) for i, wp in enumerate(program.waypoints)]
-    baud = args.send_baud or getattr(args, "baud", None) or profile.serial.baud
     try:
         link = Link.open(port, baud)
     except TmTuiError as exc:

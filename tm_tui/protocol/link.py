@@ -43,13 +43,12 @@ transaction; keep it quick (append to a queue), and never call the link from ins
 
 BITS_PER_CHAR = 10  # 8N1: start bit, 8 data bits, stop bit
 PARITIES = {"N": "none", "E": "even", "O": "odd", "M": "mark", "S": "space"}
-BAUD_RATES = (110, 300, 600, 1200, 2400, 4800, 9600, 19200, 38400, 57600, 115200)
 
 
 @dataclass(frozen=True)
 class LineSettings:
     """Baud rate and character framing. The TeachMover uses 9600 8N1 (its baud switch can
-    select 110 to 9600); the others are for adapters and arms that were set up differently."""
+    select 110 to 9600: ``core.baud``); other framings are for arms set up differently."""
 
     baud: int = 9600
     bytesize: int = 8

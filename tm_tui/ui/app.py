@@ -368,14 +368,13 @@ def _key_help(app: App, binding: Binding) -> str:
     return f"key: {key_text(app, binding)}"
 
 
-def run_app(args: argparse.Namespace) -> int:
-    """Start the app from ``tm-tui``'s parsed arguments (port, baud, profile, ascii)."""
-    from tm_tui.commands.common import UsageError, fail_usage, load_profile_arg
+def run_app(args: argparse.Namespace, profile: ArmProfile) -> int:
+    """Start the app from ``tm-tui``'s parsed arguments (port, baud, ascii, program) and the
+    profile ``cli.py`` loaded. Returns the exit code, never 0 after a crash (Textual shows the
+    error and sets the return code). A program that will not open is a ``UsageError``, raised
+    before the app starts."""
+    from tm_tui.exit_codes import UsageError
 
-    try:
-        profile = load_profile_arg(args)
-    except UsageError as exc:
-        return fail_usage(str(exc))
     app = TmTuiApp(
         profile=profile,
         port=getattr(args, "port", None),
@@ -389,7 +388,8 @@ def run_app(args: argparse.Namespace) -> int:
         try:
             app.session.open_program(program)
         except (TmTuiError, OSError) as exc:
-            return fail_usage(str(exc))
+            raise UsageError(str(exc)) from None
         app.session.say(f"opened {program}: F4 shows its waypoints")
-    result = app.run()
-    return int(result or 0)
+    app.run()
+    # 1 after an unhandled exception (Textual has printed it), else what app.exit() was given
+    return app.return_code or 0

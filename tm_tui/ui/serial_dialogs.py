@@ -16,7 +16,8 @@ from textual.screen import ModalScreen
 from textual.widgets import Button, Input, Label, OptionList, Select, Static
 from textual.widgets.option_list import Option
 
-from tm_tui.protocol.link import BAUD_RATES, PARITIES, LineSettings
+from tm_tui.core.baud import baud_rates
+from tm_tui.protocol.link import PARITIES, LineSettings
 from tm_tui.ui.console_commands import Blocked
 from tm_tui.ui.steady_input import SteadyInput
 
@@ -125,8 +126,8 @@ class PortPickerScreen(ModalScreen[PortChoice | None]):
             with Horizontal(classes="settings"):
                 yield Label("baud")
                 yield Select(
-                    [(str(b), b) for b in BAUD_RATES],
-                    value=line.baud if line.baud in BAUD_RATES else 9600,
+                    [(str(b), b) for b in baud_rates(line.baud)],  # the arm's, and this line's
+                    value=line.baud,
                     allow_blank=False,
                     compact=True,
                     id="port-baud",
