@@ -19,32 +19,34 @@ LARGEST_NUMBER = 1e6
 LARGEST_BAUD = 4_000_000
 
 
-def _number(text: str, what: str) -> float:
+def _number(text: str) -> float:
     try:
         value = float(text)
     except ValueError:
-        raise argparse.ArgumentTypeError(f"{what} must be a number, got {text!r}") from None
-    return _sensible(value, text, what)
+        raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
+    return _sensible(value, text)
 
 
-def _sensible(value: float, text: str, what: str) -> float:
+def _sensible(value: float, text: str, what: str = "") -> float:
+    """``value`` if finite and of sensible size; ``what`` (like "joint values: ") leads the
+    message."""
     if not math.isfinite(value):  # also what float() makes of 1e400
-        raise argparse.ArgumentTypeError(f"{what}: {text!r} is not a finite number")
+        raise argparse.ArgumentTypeError(f"{what}{text!r} is not a finite number")
     if abs(value) > LARGEST_NUMBER:
         raise argparse.ArgumentTypeError(
-            f"{what} {text} is out of all proportion (at most {LARGEST_NUMBER:g} either way)"
+            f"{what}{text} is far too large (at most {LARGEST_NUMBER:,.0f} either way)"
         )
     return value
 
 
 def finite(text: str) -> float:
     """A finite number of sensible size (a pitch, a roll)."""
-    return _number(text, "the value")
+    return _number(text)
 
 
 def positive(text: str) -> float:
     """A finite number above zero (a width, a speed-up factor)."""
-    value = _number(text, "the value")
+    value = _number(text)
     if not value > 0:
         raise argparse.ArgumentTypeError(f"must be more than 0, got {text}")
     return value
@@ -55,19 +57,16 @@ def floats(text: str, count: int | None = None, what: str = "values") -> list[fl
     parts = text.replace(" ", "").split(",")
     if parts and parts[-1] == "":  # a trailing comma is forgiven
         parts.pop()
+    malformed = f"{what} must be numbers separated by commas, like 0,10,-20 (got {text!r})"
     if not parts or "" in parts:
-        raise argparse.ArgumentTypeError(
-            f"{what} must be numbers separated by commas, like 0,10,-20 (got {text!r})"
-        )
+        raise argparse.ArgumentTypeError(malformed)
     values = []
     for part in parts:
         try:
             value = float(part)
         except ValueError:
-            raise argparse.ArgumentTypeError(
-                f"{what} must be numbers separated by commas, like 0,10,-20 (got {text!r})"
-            ) from None
-        values.append(_sensible(value, part, what))
+            raise argparse.ArgumentTypeError(malformed) from None
+        values.append(_sensible(value, part, f"{what}: "))
     if count is not None and len(values) != count:
         raise argparse.ArgumentTypeError(f"expected {count} {what}, got {len(values)} ({text!r})")
     return values
