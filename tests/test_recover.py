@@ -40,8 +40,9 @@ def still_recoverable(path: Path, env) -> bool:
 def refused(proc: subprocess.CompletedProcess, *words: str) -> None:
     assert proc.returncode == 2
     assert "Traceback" not in proc.stderr
-    line = proc.stderr.strip()
-    assert line.count("\n") == 0 and all(w in line for w in words), line
+    # one error line (after the command's usage line, for a bad argument) with the words
+    errors = [ln for ln in proc.stderr.splitlines() if ln.startswith("tm-tui")]
+    assert len(errors) == 1 and all(w in errors[0] for w in words), proc.stderr
 
 
 def test_an_empty_to_is_refused_and_the_original_is_not_written(crashed):

@@ -10,10 +10,11 @@ import argparse
 import sys
 from pathlib import Path
 
-from tm_tui.cli import EXIT_FAILED, EXIT_OK, EXIT_USAGE
 from tm_tui.commands.common import UsageError, fail_usage, load_profile_arg
+from tm_tui.exit_codes import EXIT_FAILED, EXIT_OK, EXIT_USAGE
 
 ORDER = 38
+GLOBAL_OPTIONS = {"profile": None}
 
 
 def add_parser(sub) -> argparse.ArgumentParser:
