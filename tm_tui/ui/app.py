@@ -9,17 +9,20 @@ disconnected, with the reason in the header.
 from __future__ import annotations
 
 import argparse
+import asyncio
 import os
 import threading
 import time
-from collections.abc import Callable, Iterable
+from collections.abc import Callable, Iterable, Mapping
 from functools import partial
 from pathlib import Path
 
 from rich.text import Text
+from textual.actions import ActionParseResult
 from textual.app import App, ComposeResult, SystemCommand
 from textual.binding import Binding
 from textual.containers import Container
+from textual.dom import DOMNode, NoScreen
 from textual.lazy import Lazy
 from textual.message import Message
 from textual.screen import Screen
@@ -30,6 +33,8 @@ from tm_tui.core.arm import ArmProfile, default_profile
 from tm_tui.ui.command_pane import CommandPane
 from tm_tui.ui.dh_pane import DHAssistPane
 from tm_tui.ui.help import HelpScreen
+from tm_tui.ui.key_order import KeysInOrder
+from tm_tui.ui.lazy_pane import LazyPane
 from tm_tui.ui.serial_pane import SerialPane
 from tm_tui.ui.session import CONNECTION, MESSAGE, SETTINGS, ArmState, Session
 from tm_tui.ui.waypoints_pane import WaypointsPane
@@ -99,7 +104,7 @@ class SessionHeader(Widget):
         return left + right
 
 
-class TmTuiApp(App[int]):
+class TmTuiApp(KeysInOrder, App[int]):
     """The TeachMover workbench."""
 
     CSS_PATH = Path(__file__).with_name("app.tcss")  # also right for subclasses elsewhere
@@ -160,6 +165,7 @@ class TmTuiApp(App[int]):
         self._connect = connect
         self.first_frame_s: float | None = None
         self.panes: dict[str, Widget] = {}
+        self.pane_slots: dict[str, LazyPane] = {}
 
     # --- layout --------------------------------------------------------------------------------
 
@@ -178,17 +184,18 @@ class TmTuiApp(App[int]):
         # swallow the pane's keys, so it never takes the focus (a click still switches)
         tabs.can_focus = False
         yield tabs
+        # the hidden panes mount just after the first frame, so it comes sooner
+        self.pane_slots = {tab: LazyPane(self.panes[tab]) for tab, _, _ in TABS[1:]}
         with ContentSwitcher(initial="command", id="panes"):
             for tab, _, _ in TABS:
                 with Container(id=tab, classes="tab-pane"):
-                    # the hidden panes mount just after the first frame, so it comes sooner
-                    yield self.panes[tab] if tab == "command" else Lazy(self.panes[tab])
+                    yield self.pane_slots.get(tab) or self.panes[tab]
         yield Lazy(Footer())  # the key list follows the first frame by a moment
 
     def on_mount(self) -> None:
         if self.ascii:
             self.screen.add_class("-ascii")
-        self.query_one(CommandPane).focus()
+        self.screen.set_focus(self.query_one(CommandPane))  # now: the first key finds it
         # the first frame comes first; the serial port and the virtual arm start after it
         self.call_after_refresh(self._first_frame)
 
@@ -277,26 +284,80 @@ class TmTuiApp(App[int]):
     def active_tab(self) -> str:
         return self.query_one(ContentSwitcher).current or "command"
 
-    def action_show_tab(self, tab: str) -> None:
-        self.query_one(Tabs).active = f"tab-{tab}"
+    def action_show_tab(self, tab: str) -> asyncio.Future[None] | None:
+        """Show a pane and give it the focus before the next key is dispatched.
+
+        The switch and the focus happen here, not later through the tab bar's message:
+        the key typed after F2-F5 (held by ``KeysInOrder`` until this action is done) must
+        find the new pane. A pane not mounted yet (an F-key right at start) is mounted now;
+        the action then returns its mount, which Textual awaits before the next key.
+        """
+        slot = self.pane_slots.get(tab)
+        mounting = slot.mounted() if slot is not None else None
+        if mounting is not None and not mounting.done():
+            return asyncio.ensure_future(self._show_when_mounted(mounting, tab))
+        self._show(tab)
+        return None
+
+    async def _show_when_mounted(self, mounting: asyncio.Future[None], tab: str) -> None:
+        await mounting
+        self._show(tab)
+
+    def _show(self, tab: str) -> None:
+        self.query_one(ContentSwitcher).current = tab
+        self.query_one(Tabs).active = f"tab-{tab}"  # its message finds the pane shown
+        self._focus_tab(tab)
 
     def on_tabs_tab_activated(self, event: Tabs.TabActivated) -> None:
+        # a click on a tab; an F-key has already switched, and a stale message from an
+        # earlier F-key must not switch back
         tab = (event.tab.id or "tab-command").removeprefix("tab-")
+        if event.tab.id != self.query_one(Tabs).active or tab == self.active_tab:
+            return
         self.query_one(ContentSwitcher).current = tab
         self._focus_tab(tab)
 
     def _focus_tab(self, tab: str) -> None:
+        """Focus the widget that takes the pane's keys, now (``Widget.focus`` waits a turn)."""
         pane = self.tab_widget(tab)
-        if pane is None or not pane.is_mounted:
+        if pane is None or not pane.is_attached:
             return
-        if pane.focusable:
-            pane.focus()
-        else:
+        target = getattr(pane, "keys_target", None)  # a pane may name it (Serial: its line)
+        if target is None and pane.focusable:
+            target = pane
+        if target is None:
             # a pane that does not take focus itself: its first focusable child
-            for child in pane.query("*"):
-                if child.focusable:
-                    child.focus()
-                    break
+            target = next((w for w in pane.query("*") if w.focusable), None)
+        if target is not None:
+            pane.screen.set_focus(target)
+
+    def is_shown(self, widget: Widget) -> bool:
+        """Is ``widget`` on the screen the user sees: the top screen, in the pane shown?"""
+        try:
+            if widget.screen is not self.screen:
+                return False
+        except NoScreen:
+            return False
+        shown = self.active_tab
+        return all(
+            node.id == shown
+            for node in widget.ancestors_with_self
+            if isinstance(node, Widget) and node.has_class("tab-pane")
+        )
+
+    async def run_action(
+        self,
+        action: str | ActionParseResult,
+        default_namespace: DOMNode | None = None,
+        namespaces: Mapping[str, DOMNode] | None = None,
+    ) -> bool:
+        """Every key's action goes through here: one of a pane that is not on screen (it
+        could move the arm: go to a waypoint, implement, run) is refused, whatever the
+        timing of the keys that led to it."""
+        if isinstance(default_namespace, Widget) and not self.is_shown(default_namespace):
+            self.log.warning(f"refused {action!r}: {default_namespace!r} is not on screen")
+            return False
+        return await super().run_action(action, default_namespace, namespaces)
 
     def tab_widget(self, tab: str) -> Widget | None:
         """The pane widget of a tab (mounted or about to be)."""
@@ -305,12 +366,16 @@ class TmTuiApp(App[int]):
     # --- everywhere ----------------------------------------------------------------------------
 
     def action_emergency_stop(self) -> None:
-        """Esc: stop every move now, wherever the user is (closing any dialog too, and
-        cancelling a half-typed edit in the current pane)."""
-        self.session.emergency_stop()
+        """Esc. In a pane: the emergency stop (every waiting move dropped, sequences and the
+        animation ended, live link off) and a half-typed value cancelled. In a dialog: the
+        same stop if the arm is moving or a move is queued; otherwise it only closes the
+        dialog, so closing help never turns the live link off behind the user's back."""
         if len(self.screen_stack) > 1:
+            if self.session.anything_moving():
+                self.session.emergency_stop()
             self.pop_screen()
             return
+        self.session.emergency_stop()
         cancel = getattr(self.tab_widget(self.active_tab), "cancel_edit", None)
         if cancel is not None:
             cancel()
@@ -354,7 +419,9 @@ class TmTuiApp(App[int]):
     async def _run_pane_action(self, tab: str, action: str) -> None:
         pane = self.tab_widget(tab)
         if pane is not None:
-            self.action_show_tab(tab)
+            shown = self.action_show_tab(tab)
+            if shown is not None:
+                await shown
             await self.run_action(action, pane)
 
 

@@ -53,6 +53,7 @@ class ArmLane:
         self._lock = threading.Lock()
         self._jobs: deque[tuple[str | None, Job, bool, Dropped | None]] = deque()
         self._running = False
+        self._running_motion = False  # the job on the worker now moves the arm
         self.idle = threading.Event()
         self.idle.set()
 
@@ -89,11 +90,14 @@ class ArmLane:
                     self._running = False
                     self.idle.set()
                     return
-                _, job, _, _ = self._jobs.popleft()
+                _, job, motion, _ = self._jobs.popleft()
+                self._running_motion = motion
             try:
                 job()
             except Exception:  # a job reports its own errors; this only keeps the lane alive
                 log.exception("an arm job failed")
+            finally:
+                self._running_motion = False
 
     def clear(self, why: str = "the port was closed before it ran") -> int:
         """Drop every waiting job (the one running finishes); returns how many were dropped."""
@@ -114,6 +118,11 @@ class ArmLane:
     @property
     def busy(self) -> bool:
         return not self.idle.is_set()
+
+    def moving(self) -> bool:
+        """Is a job that moves the arm running or waiting (what Esc would stop)?"""
+        with self._lock:
+            return self._running_motion or any(j[2] for j in self._jobs)
 
 
 def _tell_dropped(jobs, why: str) -> int:
@@ -193,6 +202,10 @@ class ArmController:
         """The report's Implement Current Position: read the arm, check the path, move."""
         q = tuple(float(v) for v in q_deg)
         self.lane.submit(lambda: self._move_job(q, float(grip_mm), read_first=True), motion=True)
+
+    def moving(self) -> bool:
+        """Is the arm moving, or a move queued for it?"""
+        return self.lane.moving()
 
     def read(self, adopt: bool = False) -> None:
         self.lane.submit(lambda: self._read_job(adopt))

@@ -265,6 +265,11 @@ class SerialPane(Vertical, can_focus=True):
         self.command_input.focus()
 
     @property
+    def keys_target(self) -> Input:
+        """What the app focuses when it shows this pane: typing goes to the command line."""
+        return self.command_input
+
+    @property
     def command_input(self) -> Input:
         return self.query_one("#serial-command", Input)
 

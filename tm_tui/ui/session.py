@@ -157,6 +157,7 @@ class ArmPort(Protocol):
     def implement(self, q_deg: Sequence[float], grip_mm: float) -> None: ...
     def read(self, adopt: bool) -> None: ...
     def stop(self) -> None: ...
+    def moving(self) -> bool: ...
 
 
 def _default_check() -> SafetyCheck:
@@ -713,6 +714,12 @@ class Session:
         if ok:
             self.say("the model now shows the arm's actual pose")
         return ok
+
+    def anything_moving(self) -> bool:
+        """Is the arm moving, or a move or a run queued for it (what Esc stops)?"""
+        if self._connection.state is ArmState.MOVING:
+            return True
+        return self._port is not None and self._port.moving()
 
     def emergency_stop(self) -> None:
         """Stop everything now: drop waiting moves, end sequences, live link off. The arm
