@@ -47,6 +47,11 @@ def build_parser() -> argparse.ArgumentParser:
         action="store_true",
         help="draw with ASCII instead of braille (terminals without Unicode)",
     )
+    parser.add_argument(
+        "--unicode",
+        action="store_true",
+        help="draw with braille even where the terminal looks plain (TERM=linux, LANG=C)",
+    )
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
     for module in command_modules():
         p = module.add_parser(sub)

@@ -27,12 +27,13 @@ from textual.lazy import Lazy
 from textual.message import Message
 from textual.screen import Screen
 from textual.widget import Widget
-from textual.widgets import ContentSwitcher, Footer, Tab, Tabs
+from textual.widgets import ContentSwitcher, Tab, Tabs
 
 from tm_tui.core.arm import ArmProfile, default_profile
 from tm_tui.ui.command_pane import CommandPane
 from tm_tui.ui.dh_pane import DHAssistPane
 from tm_tui.ui.help import HelpScreen
+from tm_tui.ui.key_footer import KeyFooter
 from tm_tui.ui.key_order import KeysInOrder
 from tm_tui.ui.lazy_pane import LazyPane
 from tm_tui.ui.serial_pane import SerialPane
@@ -78,29 +79,41 @@ class SessionHeader(Widget):
         s = self.session
         c = s.connection
         bar = " | " if self.ascii else " │ "
-        left = Text(no_wrap=True, overflow="ellipsis")
-        left.append(" tm-tui ", "bold reverse")
-        left.append(" ")
-        left.append(c.label, "bold")
+        tag = Text(no_wrap=True)
+        tag.append(" tm-tui ", "bold reverse")
+        tag.append(" ")
+        port = Text(no_wrap=True)
+        port.append(c.label, "bold")
         if c.kind == "virtual" and c.device:
-            left.append(f" {c.device}", "dim")
-        left.append(bar, "dim")
-        left.append("arm ", "dim")
-        left.append(c.state.value, STATE_STYLES[c.state])
-        left.append(bar, "dim")
-        left.append("live link ", "dim")
-        left.append("ON" if s.live_link else "off", "bold reverse green" if s.live_link else "")
+            port.append(f" {c.device}", "dim")
+        # the arm's state and the live link always show: on a narrow terminal the port
+        # gives way first (ellipsis), then the error's words (the error's state still shows)
+        state = Text(no_wrap=True)
+        state.append(bar, "dim")
+        state.append("arm ", "dim")
+        state.append(c.state.value, STATE_STYLES[c.state])
+        state.append(bar, "dim")
+        state.append("live link ", "dim")
+        state.append("ON" if s.live_link else "off", "bold reverse green" if s.live_link else "")
+        error = Text(no_wrap=True)
         if c.state is ArmState.ERROR and c.message:
-            left.append(bar, "dim")
-            left.append(c.message, "red")
+            error.append(bar, "dim")
+            error.append(c.message, "red")
         right = Text(no_wrap=True)
         right.append("  Esc", "bold")
         right.append(" stop  ", "dim")
         right.append("F1", "bold")
         right.append(" help ", "dim")
-        # the keys on the right always show; the connection text gives way (ellipsis)
-        room = max(0, self.size.width - right.cell_len)
-        left.truncate(room, overflow="ellipsis", pad=True)
+        width = self.size.width
+        room = max(0, width - right.cell_len - tag.cell_len - state.cell_len)
+        if port.cell_len > room:
+            port.truncate(room, overflow="ellipsis") if room >= 4 else port.truncate(0)
+        room -= port.cell_len
+        if error.cell_len > room:
+            error.truncate(room, overflow="ellipsis") if room >= 6 else error.truncate(0)
+        left = tag + port + state + error
+        # the keys on the right always show (a terminal narrower still cuts the left)
+        left.truncate(max(0, width - right.cell_len), overflow="ellipsis", pad=True)
         return left + right
 
 
@@ -119,9 +132,20 @@ class TmTuiApp(KeysInOrder, App[int]):
             show=False,
             priority=True,
             id="app.stop",
-            tooltip="emergency stop: drop every waiting move, end sequences, live link off",
+            tooltip=(
+                "emergency stop: drop every waiting move, end sequences, live link off, cancel a "
+                "half-typed value; in a dialog with nothing moving it only closes the dialog"
+            ),
         ),
         Binding("f1", "help", "help", show=False, id="app.help", tooltip="this help: every key"),
+        Binding(
+            "f6",
+            "messages",
+            "messages",
+            show=False,
+            id="app.messages",
+            tooltip="the message history: the last messages of every pane, each in full",
+        ),
         *[
             Binding(
                 key,
@@ -190,7 +214,7 @@ class TmTuiApp(KeysInOrder, App[int]):
             for tab, _, _ in TABS:
                 with Container(id=tab, classes="tab-pane"):
                     yield self.pane_slots.get(tab) or self.panes[tab]
-        yield Lazy(Footer())  # the key list follows the first frame by a moment
+        yield Lazy(KeyFooter())  # the key list follows the first frame by a moment
 
     def on_mount(self) -> None:
         if self.ascii:
@@ -380,6 +404,14 @@ class TmTuiApp(KeysInOrder, App[int]):
         if cancel is not None:
             cancel()
 
+    def action_messages(self) -> None:
+        from tm_tui.ui.message_history import MessageHistoryScreen
+
+        if isinstance(self.screen, MessageHistoryScreen):
+            self.pop_screen()
+            return
+        self.push_screen(MessageHistoryScreen(self.session.messages))
+
     def action_help(self) -> None:
         if isinstance(self.screen, HelpScreen):
             self.pop_screen()
@@ -438,6 +470,7 @@ def _key_help(app: App, binding: Binding) -> str:
 def run_app(args: argparse.Namespace) -> int:
     """Start the app from ``tm-tui``'s parsed arguments (port, baud, profile, ascii)."""
     from tm_tui.commands.common import UsageError, fail_usage, load_profile_arg
+    from tm_tui.ui.terminal import use_ascii
 
     try:
         profile = load_profile_arg(args)
@@ -447,7 +480,9 @@ def run_app(args: argparse.Namespace) -> int:
         profile=profile,
         port=getattr(args, "port", None),
         baud=getattr(args, "baud", None),
-        ascii=bool(getattr(args, "ascii", False)),
+        ascii=use_ascii(
+            bool(getattr(args, "ascii", False)), bool(getattr(args, "unicode", False)), os.environ
+        ),
     )
     program = getattr(args, "program", None)
     if program:  # tm-tui FILE: that waypoint program, open from the start

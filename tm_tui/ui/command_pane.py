@@ -18,6 +18,7 @@ from textual.message import Message
 from textual.widget import Widget
 
 from tm_tui.ui import arm_scene
+from tm_tui.ui.message_log import fit_message
 from tm_tui.ui.session import AXES, AXIS_UNITS, GRIP, Session, TargetStatus
 from tm_tui.ui.views import ProjectedView, Projection
 
@@ -169,7 +170,7 @@ class TargetLine(Widget):
         self.ascii = ascii
 
     def line_count(self) -> int:
-        width = max(1, self.size.width or 38)
+        width = self._width()
         return sum(max(1, -(-len(line) // width)) for line in self.render().plain.split("\n"))
 
     def render(self) -> Text:
@@ -197,8 +198,21 @@ class TargetLine(Widget):
         if m.text and m.text != t.reason:
             style = {"info": "", "warning": "yellow", "error": "bold red"}.get(m.level, "")
             out.append("\n")
-            out.append(m.text, style)
+            # the rows left on screen: a long message keeps its end (what to do); F6 has it all
+            used = sum(max(1, -(-len(line) // self._width())) for line in out.plain.split("\n"))
+            out.append(fit_message(m.text, self._width(), self._rows_on_screen() - used + 1), style)
         return out
+
+    def _width(self) -> int:
+        return max(1, self.size.width or 38)
+
+    def _rows_on_screen(self) -> int:
+        """The rows from this line's top to the bottom of what holds it (a big number before
+        the first layout: nothing is cut then)."""
+        parent = self.parent
+        if not isinstance(parent, Widget) or not parent.region.height:
+            return 1000
+        return max(1, parent.region.bottom - self.region.y)
 
 
 class CommandPane(Widget, can_focus=True):

@@ -90,12 +90,19 @@ class TextBlock(Widget):
     def update(self, text: Text) -> None:
         if text == self._text:
             return
-        lines = text.plain.count("\n") + 1
         self._text = text
+        lines = self._wrapped_lines(self.content_size.width)
         self.refresh(layout=lines != self._lines)
         self._lines = lines
 
+    def _wrapped_lines(self, width: int) -> int:
+        """Rows the text takes at ``width``: a long message wraps rather than being cut."""
+        if width <= 0 or not self.is_attached:
+            return self._text.plain.count("\n") + 1
+        return max(1, len(self._text.wrap(self.app.console, width)))
+
     def get_content_height(self, container, viewport, width: int) -> int:
+        self._lines = self._wrapped_lines(width)
         return self._lines
 
     def render(self) -> Text:
@@ -158,7 +165,8 @@ class DHAssistPane(Widget):
         border-left: ascii $foreground 20%;
     }
     DHAssistPane #dh-message {
-        height: 1;
+        height: auto;
+        max-height: 4;
         padding: 0 1;
     }
     DHAssistPane #dh-message.error {
@@ -608,8 +616,11 @@ class DHAssistPane(Widget):
     def say(self, text: str, error: bool = False) -> None:
         text = self._plain(text)
         msg = self.query_one("#dh-message", TextBlock)
-        msg.update(Text(text, no_wrap=True, overflow="ellipsis"))
+        msg.update(Text(text))  # wrapped: the part that says what to do is never cut off
         msg.set_class(error, "error")
+        session = getattr(self.app, "session", None)
+        if session is not None:  # the message history (F6) keeps it whole
+            session.messages.add(text, "error" if error else "info", "D-H")
 
     def _try(self, fn, *args) -> bool:
         """Run a table edit; show its message, or the refusal (the table is unchanged)."""

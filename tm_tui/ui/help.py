@@ -19,8 +19,11 @@ INTRO = (
     "the arm reaches; a yellow X one it cannot (too far, too close, a joint limit) and a red X "
     "a pose that would collide; the model then stays at its last valid pose. With the live "
     "link on, the arm follows every accepted jog; otherwise press i to implement the pose. "
-    "Esc stops the arm's moves at once, wherever you are. Clicking in a view sets the target "
-    "in that view's plane."
+    "Esc is the emergency stop: in a pane it drops every waiting move, ends a sequence, turns "
+    "the live link off and cancels a half-typed value; in a dialog it does the same whenever "
+    "the arm is moving or a move waits, and otherwise only closes the dialog. F6 shows the "
+    "last messages in full. Keys are handled in the order typed, each by the pane on screen. "
+    "Clicking in a view sets the target in that view's plane."
 )
 
 
@@ -90,7 +93,8 @@ class HelpScreen(ModalScreen[None]):
                 yield Static(table, classes="help-section")
             yield Static(
                 Text(
-                    "F1 or q closes this help; so does Esc, which also stops the arm.", style="dim"
+                    "F1, q or Esc closes this help (Esc also stops the arm if it is moving).",
+                    style="dim",
                 )
             )
 

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import asyncio
+from collections.abc import Awaitable
 
 from textual.widget import Widget
 
@@ -23,10 +24,11 @@ class LazyPane(Widget):
         self._mounting: asyncio.Future[None] | None = None
 
     async def mount_composed_widgets(self, widgets: list[Widget]) -> None:
-        self.call_after_refresh(self._start)
+        self.call_after_refresh(self._after_first_refresh)
 
-    def _start(self) -> None:
-        self.mounted()  # not awaited here: the slot's own queue must stay free to close it
+    async def _after_first_refresh(self) -> None:
+        await self.mounted()
+        await self.remove()  # the place holder has done its work
 
     def mounted(self) -> asyncio.Future[None]:
         """The pane's mount (started at the first call); await it to have the pane."""
@@ -36,9 +38,11 @@ class LazyPane(Widget):
                 done = asyncio.get_running_loop().create_future()
                 done.set_result(None)
                 return done
-            self._mounting = asyncio.ensure_future(self._mount_pane(parent))
+            # mount() starts the pane now (its on_mount hooks in at once); the future
+            # lets several callers wait for the same mount
+            self._mounting = asyncio.ensure_future(_wait(parent.mount(self.pane, after=self)))
         return self._mounting
 
-    async def _mount_pane(self, parent: Widget) -> None:
-        await parent.mount(self.pane, after=self)
-        await self.remove()
+
+async def _wait(mount: Awaitable[object]) -> None:
+    await mount

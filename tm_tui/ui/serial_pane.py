@@ -315,7 +315,12 @@ class SerialPane(Vertical, can_focus=True):
         """A line of the console's own (not on the wire), also in the log file."""
         self.drain()  # what came before it first
         self.console.note(text, level)
+        # a refusal shows in full on the info line until the command line is edited
+        self._refusal = self.console[len(self.console) - 1] if level == ERROR else None
         self._lines_added()
+        if level != INFO:  # a refusal or a warning: the message history (F6) keeps it whole
+            history_level = level if level in ("warning", "error") else "warning"
+            self.session.messages.add(text, history_level, "Serial")
 
     def _lines_added(self) -> None:
         self.view.update_lines()
@@ -397,6 +402,8 @@ class SerialPane(Vertical, can_focus=True):
             i = console.index_of(view.cursor)
             entry = console[i] if i is not None else None
         value = self.command_input.value
+        if entry is None:
+            entry = getattr(self, "_refusal", None)
         if entry is None and not value.strip() and len(console):
             entry = console[len(console) - 1]
         if entry is None:
@@ -431,6 +438,7 @@ class SerialPane(Vertical, can_focus=True):
 
     def on_input_changed(self, event: Input.Changed) -> None:
         if event.input.id == "serial-command":
+            self._refusal = None
             if event.value != self._completion_pick:
                 self._completion = []  # typed: Tab starts over from what is there
             if self.view.cursor is not None:

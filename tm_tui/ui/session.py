@@ -28,6 +28,7 @@ from tm_tui.core.arm import ArmProfile, default_profile
 from tm_tui.core.errors import UnreachableError
 from tm_tui.core.program import Waypoint  # the program model's row: q_deg, grip_mm, speed, note
 from tm_tui.core.teachmover import Pose, TeachMover
+from tm_tui.ui.message_log import MessageLog
 
 if TYPE_CHECKING:
     from collections.abc import Iterable
@@ -190,6 +191,7 @@ class Session:
         self._program: ProgramEditor | None = None  # made on first use (waypoints section)
         self._journal: Journal | None = None
         self._message = Message("")
+        self.messages = MessageLog()  # every message in full, for the message history
         self._port: ArmPort | None = None
         self.speed = self.profile.speed.default
         self._target = self._target_at_pose()
@@ -305,6 +307,7 @@ class Session:
 
     def say(self, text: str, level: str = "info") -> None:
         self._message = Message(text, level)
+        self.messages.add(text, level)
         self._changed(MESSAGE)
 
     # --- jogging -------------------------------------------------------------------------------

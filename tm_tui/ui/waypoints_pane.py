@@ -388,20 +388,26 @@ class WaypointsPane(ProgramFiles, ArmRuns, Widget):
         text.append(editor.path.name if editor.path else "(no file yet)", "dim")
         if s.unsaved_changes():
             text.append(" *unsaved", "bold yellow")
-        text.append("  |  ", "dim")
+        facts = Text(no_wrap=True)
+        facts.append("  |  ", "dim")
         bad = self.report.failures() if self.report is not None else []
         loop_bad = self.loop is not None and not self.loop.ok
         if not bad and not loop_bad:
-            text.append("all safe", "green")
+            facts.append("all safe", "green")
         else:
             count = len(bad) + int(loop_bad)
-            text.append(f"{count} problem{'s' * (count != 1)}", "bold red")
+            facts.append(f"{count} problem{'s' * (count != 1)}", "bold red")
             if loop_bad:
-                text.append(" (incl. the move back home)", "red")
-        text.append("  |  ", "dim")
+                facts.append(" (incl. the move back home)", "red")
+        facts.append("  |  ", "dim")
         secs = sum(self.report.seconds) if self.report is not None else 0.0
-        text.append(f"{n} waypoint{'s' * (n != 1)}, {secs:.1f} s, ")
-        text.append(f"memory {n}/{cap}", "bold red" if n > cap else "")
+        facts.append(f"{n} waypoint{'s' * (n != 1)}, {secs:.1f} s, ")
+        facts.append(f"memory {n}/{cap}", "bold red" if n > cap else "")
+        # the figures stay whole; the program's name and file give way (ellipsis)
+        room = (self.size.width or 80) - 2 - facts.cell_len
+        if text.cell_len > room:
+            text.truncate(max(room, 8), overflow="ellipsis")
+        text.append_text(facts)
         self.query_one("#wp-title", Static).update(text)
 
     def _update_detail(self) -> None:
