@@ -386,9 +386,9 @@ class WaypointsPane(ProgramFiles, ArmRuns, Widget):
         text.append(program.name or "untitled", "bold")
         text.append("  ")
         text.append(editor.path.name if editor.path else "(no file yet)", "dim")
-        if s.unsaved_changes():
-            text.append(" *unsaved", "bold yellow")
         facts = Text(no_wrap=True)
+        if s.unsaved_changes():
+            facts.append(" *unsaved", "bold yellow")
         facts.append("  |  ", "dim")
         bad = self.report.failures() if self.report is not None else []
         loop_bad = self.loop is not None and not self.loop.ok
@@ -403,7 +403,7 @@ class WaypointsPane(ProgramFiles, ArmRuns, Widget):
         secs = sum(self.report.seconds) if self.report is not None else 0.0
         facts.append(f"{n} waypoint{'s' * (n != 1)}, {secs:.1f} s, ")
         facts.append(f"memory {n}/{cap}", "bold red" if n > cap else "")
-        # the figures stay whole; the program's name and file give way (ellipsis)
+        # "*unsaved" and the figures stay whole; the program's name and file give way
         room = (self.size.width or 80) - 2 - facts.cell_len
         if text.cell_len > room:
             text.truncate(max(room, 8), overflow="ellipsis")
