@@ -28,6 +28,7 @@ from tm_tui.core.arm import ArmProfile, default_profile
 from tm_tui.core.errors import UnreachableError
 from tm_tui.core.program import Waypoint  # the program model's row: q_deg, grip_mm, speed, note
 from tm_tui.core.teachmover import Pose, TeachMover
+from tm_tui.ui.message_log import MessageLog
 
 if TYPE_CHECKING:
     from collections.abc import Iterable
@@ -157,6 +158,7 @@ class ArmPort(Protocol):
     def implement(self, q_deg: Sequence[float], grip_mm: float) -> None: ...
     def read(self, adopt: bool) -> None: ...
     def stop(self) -> None: ...
+    def moving(self) -> bool: ...
 
 
 def _default_check() -> SafetyCheck:
@@ -189,6 +191,7 @@ class Session:
         self._program: ProgramEditor | None = None  # made on first use (waypoints section)
         self._journal: Journal | None = None
         self._message = Message("")
+        self.messages = MessageLog()  # every message in full, for the message history
         self._port: ArmPort | None = None
         self.speed = self.profile.speed.default
         self._target = self._target_at_pose()
@@ -304,6 +307,7 @@ class Session:
 
     def say(self, text: str, level: str = "info") -> None:
         self._message = Message(text, level)
+        self.messages.add(text, level)
         self._changed(MESSAGE)
 
     # --- jogging -------------------------------------------------------------------------------
@@ -779,6 +783,12 @@ class Session:
         if ok:
             self.say("the model now shows the arm's actual pose")
         return ok
+
+    def anything_moving(self) -> bool:
+        """Is the arm moving, or a move or a run queued for it (what Esc stops)?"""
+        if self._connection.state is ArmState.MOVING:
+            return True
+        return self._port is not None and self._port.moving()
 
     def emergency_stop(self) -> None:
         """Stop everything now: drop waiting moves, end sequences, live link off. The arm
