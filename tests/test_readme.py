@@ -125,6 +125,8 @@ NAMED = {
     "full_stop": ".",
     "greater_than_sign": ">",
     "less_than_sign": "<",
+    "left_parenthesis": "(",
+    "right_parenthesis": ")",
     "left_square_bracket": "[",
     "right_square_bracket": "]",
     "left_curly_bracket": "{",

@@ -84,7 +84,7 @@ async def test_shown_matrices_are_the_chains_and_follow_every_step():
     async with app.run_test(size=(120, 40)) as pilot:
         pane = app.query_one(DHAssistPane)
         pane.select(2, "theta")
-        await pilot.press("m", "less_than_sign", "less_than_sign")  # Move: elbow -30
+        await pilot.press("m", "left_parenthesis", "left_parenthesis")  # Move: elbow -30
         t = pane.table
         assert t.mode == MOVE and t.q[2] == -30
         A, T = shown_matrices(pane.panel_text)
@@ -105,7 +105,7 @@ async def test_move_mode_locks_the_structure_and_stops_at_limits():
         pane.select(2, "a")
         await pilot.press("m")
         assert pane.column == "q"
-        await pilot.press("plus")  # the elbow is at its upper limit, 0
+        await pilot.press("greater_than_sign")  # the elbow is at its upper limit, 0
         assert "upper limit" in pane.message and pane.table.q[2] == 0
         pane.edit_cell(2, "a")
         assert "Move mode locks the structure" in pane.message and pane._editing is None
@@ -208,7 +208,7 @@ async def test_views_redraw_after_an_edit_and_copy_puts_text_on_the_clipboard():
         views = [v for v in pane.views() if v.display and not v.has_class("dh-hidden")]
         assert len(views) == 4
         before = [v.render_count for v in views]
-        await pilot.press("plus")  # frame 1, a: 0 -> 1 mm
+        await pilot.press("greater_than_sign")  # frame 1, a: 0 -> 1 mm
         await pilot.pause()
         assert all(v.render_count > b for v, b in zip(views, before, strict=True))
         await pilot.press("p", "y")

@@ -187,9 +187,10 @@ class DHGrid(Widget, can_focus=True):
 
     # --- keys: everything in order, in this widget's own queue -----------------------------
 
-    def start_edit(self, text: str, *, select: bool = False) -> None:
-        """Capture keys into a one-line editor until Enter or Tab; ``select`` makes the first
-        typed key replace the text."""
+    def start_edit(self, text: str, *, select: bool = True) -> None:
+        """Capture keys into a one-line editor until Enter or Tab. The text is a default and
+        selected, so the first key typed replaces it (as in every prompt of the app); with
+        ``select=False`` typing goes on after it (the text is what was typed already)."""
         self.editor = LineEditor(text, select=select)
         if self.handler is not None:
             self.handler.grid_edit_changed()
@@ -340,7 +341,7 @@ class DHGrid(Widget, can_focus=True):
 class LineEditor:
     """A one-line text editor driven by key names: the grid's edit bar, no widget of its own."""
 
-    def __init__(self, text: str = "", *, select: bool = False) -> None:
+    def __init__(self, text: str = "", *, select: bool = True) -> None:
         self.text = text
         self.cursor = len(text)
         self.selected = select and bool(text)  # the whole text, replaced by the first key

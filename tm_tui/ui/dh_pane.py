@@ -39,6 +39,7 @@ from tm_tui.core.dhtable import BUILD, COLUMNS, MAX_FRAMES, MOVE, DHEditError, D
 from tm_tui.core.errors import DHFileError
 from tm_tui.core.presets import load_preset
 from tm_tui.core.tomlio import atomic_write_text
+from tm_tui.ui.cell_keys import starts_number
 from tm_tui.ui.dh_grid import DHGrid
 from tm_tui.ui.dh_scene import PROJECTIONS, TITLES, VIEWS, build_dh_scene, grow_box, view_bounds
 from tm_tui.ui.views import ProjectedView
@@ -216,18 +217,19 @@ class DHAssistPane(Widget):
             "type",
             show=False,
             id="dh.edit",
-            tooltip="type a value for the selected cell (a digit starts typing too; Tab cancels)",
+            tooltip="type a value for the selected cell (a digit, - + or . starts typing too)",
         ),
+        # the nudges are keys that cannot start a number: a digit, a sign or "." types a value
         Binding(
-            "plus,equals_sign",
+            "greater_than_sign",
             "nudge(1, False)",
             "nudge",
-            key_display="+/-",
+            key_display="< >",
             id="dh.nudge-up",
             tooltip="nudge the selected parameter up a fine step (1 mm or 1°)",
         ),
         Binding(
-            "minus",
+            "less_than_sign",
             "nudge(-1, False)",
             "nudge down",
             show=False,
@@ -235,15 +237,15 @@ class DHAssistPane(Widget):
             tooltip="nudge the selected parameter down a fine step",
         ),
         Binding(
-            "greater_than_sign",
+            "right_parenthesis",
             "nudge(1, True)",
             "coarse",
-            key_display="< >",
+            key_display="( )",
             id="dh.coarse-up",
             tooltip="nudge the selected parameter up a coarse step (10 mm or 15°)",
         ),
         Binding(
-            "less_than_sign",
+            "left_parenthesis",
             "nudge(-1, True)",
             "coarse down",
             show=False,
@@ -458,7 +460,7 @@ class DHAssistPane(Widget):
         if self.ascii:
             grid.headers = [_ascii(h) for h in grid.headers]
         self._changed(new_table=True)
-        self.say("D-H Assist: arrows pick a frame and a parameter, +/- nudge it, Enter types it")
+        self.say("D-H Assist: arrows pick a frame and a parameter, < > nudge it, Enter types it")
         self.call_after_refresh(self._claim_focus)
 
     def _claim_focus(self) -> None:
@@ -639,8 +641,9 @@ class DHAssistPane(Widget):
         self.edit_cell(row, COLUMNS[column])
 
     async def grid_key(self, key: str, character: str | None) -> bool:
-        if character is not None and (character.isdigit() or character == "."):
+        if starts_number(character):
             # typing a number on the table starts editing the cell with it, as in a spreadsheet
+            # (and in the Waypoints grid): "-90" Enter stores -90
             self.edit_cell(self.table.active, self.column, initial=character)
             return True
         action = _KEYMAP.get(key)
@@ -755,7 +758,7 @@ class DHAssistPane(Widget):
         if column == "joint":
             label += " R or P"
         value = t.cell_text(row, column) if initial is None else initial
-        # Enter: the old value is selected, so typing replaces it; a typed digit starts afresh
+        # Enter: the old value is selected, so typing replaces it; a typed number goes on
         self._open_editbar(("cell", row, column), f"{label}:", value, select=initial is None)
 
     def action_frame_count(self) -> None:
@@ -772,8 +775,10 @@ class DHAssistPane(Widget):
         stem = (self.path.stem if self.path else None) or _slug(self.table.name)
         self._open_editbar(("export",), "export (.md, .tex, or .txt matrices):", f"{stem}.md")
 
-    def _open_editbar(self, what: tuple, prompt: str, value: str, select: bool = False) -> None:
-        """Type a value on the edit line; the grid keeps the focus and takes every key."""
+    def _open_editbar(self, what: tuple, prompt: str, value: str, select: bool = True) -> None:
+        """Type a value on the edit line; the grid keeps the focus and takes every key. The
+        value shown is selected: the first key typed replaces it (``select=False``: it is what
+        was typed already, and typing goes on after it)."""
         self._editing = what
         self.query_one("#dh-prompt", Label).update(self._plain(prompt))
         grid = self.query_one("#dh-table", DHGrid)
@@ -891,7 +896,7 @@ class DHAssistPane(Widget):
             # undoable like a preset: u brings back the table that was there
             self.load_chain(DHTable.empty(choice.frames, self.table.convention).chain)
             self.path = None
-            self.say(f"empty table, {choice.frames} frames: Enter types a value, +/- nudges it")
+            self.say(f"empty table, {choice.frames} frames: type a value, < > nudges it")
         else:
             self.open_file(choice.value)
 

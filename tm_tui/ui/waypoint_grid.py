@@ -28,6 +28,7 @@ from textual.widgets import DataTable, Input, Static
 from textual.widgets.data_table import RowKey
 
 from tm_tui.core.program import Program
+from tm_tui.ui.cell_keys import starts_number
 from tm_tui.ui.steady_input import SteadyInput
 
 # status words and their colours (the grid's and the views': yellow for limits, red collisions)
@@ -287,7 +288,7 @@ class WaypointGrid(DataTable):
             event.prevent_default()
             return
         # typing a number on a cell starts editing it with that character, as in a spreadsheet
-        if char and len(char) == 1 and char in "0123456789-+." and self.row_count:
+        if starts_number(char) and self.row_count:
             event.stop()
             event.prevent_default()
             self._request(char)
