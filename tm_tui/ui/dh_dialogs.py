@@ -12,7 +12,7 @@ from textual.widgets import Input, Label, OptionList
 from textual.widgets.option_list import Option
 
 from tm_tui.core.presets import PRESETS, load_preset
-from tm_tui.ui.steady_input import SteadyInput
+from tm_tui.ui.steady_input import PromptInput
 
 
 @dataclass(frozen=True)
@@ -77,7 +77,7 @@ class DHOpenScreen(ModalScreen[OpenChoice | None]):
             yield Label("[b]Open a D-H table[/b]")
             yield OptionList(*options, id="dh-open-list")
             yield Label("or type a D-H table file and press Enter:", classes="dh-hint")
-            yield SteadyInput(placeholder="programs/dh/teachmover.toml", id="dh-open-path")
+            yield PromptInput(placeholder="programs/dh/teachmover.toml", id="dh-open-path")
 
     def on_option_list_option_selected(self, event: OptionList.OptionSelected) -> None:
         kind, _, value = (event.option.id or "").partition(":")

@@ -21,7 +21,7 @@ from textual.widgets import Input, OptionList, Static
 from textual.widgets.option_list import Option
 
 from tm_tui.core.journal import Recovery
-from tm_tui.ui.steady_input import SteadyInput
+from tm_tui.ui.steady_input import PromptInput, TypeAhead
 
 DIALOG_CSS = """
 {name} {{
@@ -86,9 +86,10 @@ def common_prefix(items: Sequence[str]) -> str:
     return os.path.commonprefix(list(items)) if items else ""
 
 
-class PathScreen(ModalScreen["Path | None"]):
-    """Type a path (Tab completes, the matches show below); Enter asks ``check(path)``: None
-    accepts it (the dialog closes with the path), a text is why not (shown; it stays open)."""
+class PathScreen(TypeAhead, ModalScreen["Path | None"]):
+    """Type a path (Tab completes what is typed, the matches show below); Enter asks
+    ``check(path)``: None accepts it (the dialog closes with the path), a text is why not
+    (shown; it stays open). The default path is selected: typing replaces it."""
 
     DEFAULT_CSS = DIALOG_CSS.format(name="PathScreen")
     BINDINGS = [
@@ -115,16 +116,14 @@ class PathScreen(ModalScreen["Path | None"]):
     def compose(self) -> ComposeResult:
         with Vertical():
             yield Static(self.title_text, classes="dialog-title")
-            yield SteadyInput(self.value, id="path-input", placeholder="programs/waypoints/my.toml")
+            yield PromptInput(self.value, id="path-input", placeholder="programs/waypoints/my.toml")
             yield Static("", id="path-error", classes="dialog-error")
             yield Static("", id="path-matches", classes="dialog-hint")
             hint = (self.hint + "  " if self.hint else "") + "Tab completes, Enter, Esc cancels"
             yield Static(hint, classes="dialog-hint")
 
     def on_mount(self) -> None:
-        box = self.query_one(Input)
-        box.cursor_position = len(box.value)
-        box.focus()
+        self.query_one(Input).focus()  # the default is selected: typing replaces it
         self._list()
 
     def on_input_changed(self, event: Input.Changed) -> None:
@@ -169,7 +168,7 @@ class PathScreen(ModalScreen["Path | None"]):
         self.dismiss(path)
 
 
-class AskScreen(ModalScreen["str | None"]):
+class AskScreen(TypeAhead, ModalScreen["str | None"]):
     """One line of text (a name, a number); Enter asks ``check(text)``: None accepts it (the
     dialog closes with the text), a text is why not (shown; it stays open)."""
 
@@ -192,7 +191,7 @@ class AskScreen(ModalScreen["str | None"]):
     def compose(self) -> ComposeResult:
         with Vertical():
             yield Static(self.title_text, classes="dialog-title")
-            yield SteadyInput(self.value, id="ask-input")
+            yield PromptInput(self.value, id="ask-input")
             yield Static("", id="ask-error", classes="dialog-error")
             yield Static(
                 (self.hint + "  " if self.hint else "") + "Enter, Esc cancels",

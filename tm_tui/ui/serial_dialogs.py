@@ -18,7 +18,7 @@ from textual.widgets.option_list import Option
 
 from tm_tui.protocol.link import BAUD_RATES, PARITIES, LineSettings
 from tm_tui.ui.console_commands import Blocked
-from tm_tui.ui.steady_input import SteadyInput
+from tm_tui.ui.steady_input import PromptInput, TypeAhead
 
 VIRTUAL = "virtual"  # the option id of the built-in virtual arm
 
@@ -114,7 +114,7 @@ class PortPickerScreen(ModalScreen[PortChoice | None]):
                 classes="dialog-text",
             )
             yield OptionList(*self._options(), id="port-list")
-            yield SteadyInput(
+            yield PromptInput(
                 self.current.port
                 if self.current.port and self.current.port not in self._listed()
                 else "",
@@ -249,7 +249,7 @@ class PortPickerScreen(ModalScreen[PortChoice | None]):
             self.dismiss(None)
 
 
-class ConfirmOverrideScreen(ModalScreen[bool]):
+class ConfirmOverrideScreen(TypeAhead, ModalScreen[bool]):
     """A move the safety check refused: send it anyway only if the user types ``yes``."""
 
     DEFAULT_CSS = (
@@ -281,7 +281,7 @@ class ConfirmOverrideScreen(ModalScreen[bool]):
                 "to send it; anything else, or Esc, cancels.",
                 classes="dialog-text",
             )
-            yield SteadyInput(
+            yield PromptInput(
                 placeholder="yes to send it anyway", id="override-answer", compact=True
             )
 
@@ -292,7 +292,7 @@ class ConfirmOverrideScreen(ModalScreen[bool]):
         self.dismiss(event.value.strip().lower() == "yes")
 
 
-class PromptScreen(ModalScreen[str | None]):
+class PromptScreen(TypeAhead, ModalScreen[str | None]):
     """One line of input with a check: ``check(value)`` returns an error text or None."""
 
     DEFAULT_CSS = _DIALOG_CSS.format(name="PromptScreen")
@@ -319,7 +319,7 @@ class PromptScreen(ModalScreen[str | None]):
         with Vertical() as box:
             box.border_title = self.title_text
             yield Static(self.text, classes="dialog-text")
-            yield SteadyInput(
+            yield PromptInput(
                 self.value,
                 placeholder=self.placeholder,
                 max_length=self.max_length,

@@ -29,7 +29,7 @@ from textual.widgets.data_table import RowKey
 
 from tm_tui.core.program import Program
 from tm_tui.ui.cell_keys import starts_number
-from tm_tui.ui.steady_input import SteadyInput
+from tm_tui.ui.steady_input import PromptInput, TypeAhead
 
 # status words and their colours (the grid's and the views': yellow for limits, red collisions)
 STATUS_STYLES = {"ok": "green", "unreachable": "yellow", "limit": "yellow", "collision": "bold red"}
@@ -305,7 +305,7 @@ class WaypointGrid(DataTable):
         return text
 
 
-class CellEditScreen(ModalScreen[None]):
+class CellEditScreen(TypeAhead, ModalScreen[None]):
     """An input over one cell. Enter asks ``commit(text)``: None means done (the screen
     closes), a text is why the value was refused (shown, the editor stays). Esc cancels."""
 
@@ -352,7 +352,7 @@ class CellEditScreen(ModalScreen[None]):
         self.refused: str | None = None
 
     def compose(self) -> ComposeResult:
-        yield SteadyInput(self.value, id="cell-input", select_on_focus=self.select_all)
+        yield PromptInput(self.value, id="cell-input", select=self.select_all)
         yield Static(self._help_text(), id="cell-help")
 
     def _help_text(self) -> Text:
@@ -374,16 +374,7 @@ class CellEditScreen(ModalScreen[None]):
         help_ = self.query_one("#cell-help", Static)
         help_.styles.width = self.help_at.width
         help_.styles.offset = (self.help_at.x, self.help_at.y)
-        if not self.select_all:
-            box.cursor_position = len(self.value)
         box.focus()
-
-    def on_key(self, event: events.Key) -> None:
-        # keys that arrive before the input has focus still go into it
-        box = self.query_one("#cell-input", Input)
-        if not box.has_focus and event.character and event.character.isprintable():
-            event.stop()
-            box.insert_text_at_cursor(event.character)
 
     def on_input_submitted(self, event: Input.Submitted) -> None:
         event.stop()
