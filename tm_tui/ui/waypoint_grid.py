@@ -5,7 +5,7 @@ grip (mm), the speed, the tip's Cartesian pose (derived by FK, never stored), th
 and the note. When the pane is too narrow for all of them, it shows either the joints or the
 tip's pose (``t`` switches) beside grip, speed and status. Rows keep their keys across edits and
 only the cells that changed are rewritten, so editing never scrolls the table or moves the
-cursor.
+cursor. Sideways it scrolls by whole columns and never shows part of one.
 
 ``CellEditScreen`` is the inline editor: an input over the cell, Enter commits (a refused value
 keeps the editor open with the reason), Esc cancels (the app's Esc also stops the arm).
@@ -24,6 +24,7 @@ from textual.coordinate import Coordinate
 from textual.geometry import Region
 from textual.message import Message
 from textual.screen import ModalScreen
+from textual.strip import Strip
 from textual.widgets import DataTable, Input, Static
 from textual.widgets.data_table import RowKey
 
@@ -244,6 +245,56 @@ class WaypointGrid(DataTable):
 
     def _row_key(self, i: int) -> RowKey:
         return RowKey(str(i))
+
+    # --- sideways: whole columns only ---------------------------------------------------------
+    # A column cut at an edge misleads: trunk 26.41 cut to "1" reads as 1 degree. The grid
+    # scrolls sideways by whole columns and blanks a column that does not fit whole; the row
+    # number never scrolls, and the layout (``wide_width``) keeps the status column in view.
+
+    def _column_spans(self) -> list[tuple[int, int]]:
+        """(start, end) of each column, in cells from the left of the scrolling part."""
+        spans, x = [], 0
+        for column in self.ordered_columns:
+            width = column.get_render_width(self)
+            spans.append((x, x + width))
+            x += width
+        return spans
+
+    def validate_scroll_x(self, value: float) -> float:
+        value = super().validate_scroll_x(value)
+        # the offsets that start a column at the left edge, and the end (the last column whole)
+        end = self.max_scroll_x
+        stops = sorted({float(start) for start, _ in self._column_spans() if start < end} | {end})
+        if value in stops:
+            return value
+        if value > self.scroll_x:  # going right: the column it would cut goes out whole
+            return next((x for x in stops if x >= value), end)
+        return max((x for x in stops if x <= value), default=0.0)
+
+    def render_line(self, y: int) -> Strip:
+        strip = super().render_line(y)
+        width = strip.cell_length
+        label = self._row_label_column_width
+        scroll = int(self.scroll_x)
+        keep_from, keep_to = label, width  # blank what a column cut at either edge shows
+        for a, b in self._column_spans():
+            a, b = label + a - scroll, label + b - scroll
+            if a < label < b:
+                keep_from = b
+            if a < width < b:
+                keep_to = a
+        if (keep_from, keep_to) == (label, width):
+            return strip
+        keep_to = max(keep_to, keep_from)
+        blank = self.rich_style
+        return Strip.join(
+            [
+                strip.crop(0, label),
+                Strip.blank(keep_from - label, blank),
+                strip.crop(keep_from, keep_to),
+                Strip.blank(width - keep_to, blank),
+            ]
+        )
 
     # --- reading ------------------------------------------------------------------------------
 
