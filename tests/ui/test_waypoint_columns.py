@@ -23,26 +23,31 @@ def runs(tokens: list[str], full: list[str]) -> bool:
 def check_screen(pane: WaypointsPane, where: str) -> None:
     grid = pane.grid
     label = grid._row_label_column_width
+    keys = [c.key for c in grid.columns_shown]
+    status = keys.index("status")
+    fixed = grid.fixed_columns  # columns that never scroll (left of the scrolling part)
+    left = label + sum(c.get_render_width(grid) for c in grid.ordered_columns[:fixed])
     header = [str(c.label.plain) for c in grid.ordered_columns]
-    status = [c.key for c in grid.columns_shown].index("status")
     lines = [grid.render_line(y).text for y in range(grid.size.height)]
-    shown = lines[0][label:].split()
-    assert runs(shown, header), f"{where}: header {shown}"
-    assert "status" in shown, f"{where}: the status column scrolled away"
+    assert lines[0][label:left].split() == header[:fixed], f"{where}: the status header"
+    shown = lines[0][left:].split()
+    assert runs(shown, header[fixed:]), f"{where}: header {shown}"
+    assert "status" in lines[0].split(), f"{where}: the status column is out of view"
     first = int(grid.scroll_y)
     for y, line in enumerate(lines[1:]):
         i = first + y
         if i >= grid.row_count:
             break
         cells = [cell.plain for cell in grid.get_row_at(i)]
-        full = [word for text in cells for word in text.split()]
-        shown = line[label:].split()
-        assert runs(shown, full), f"{where}: row {i + 1} shows {shown} of {full}"
         assert line[:label].split()[-1].lstrip("▶>") == str(i + 1), f"{where}: row number"
-        assert cells[status] in shown, f"{where}: row {i + 1} has no status on screen"
+        assert line[label:left].split() == cells[:fixed], f"{where}: row {i + 1} status"
+        full = [word for text in cells[fixed:] for word in text.split()]
+        shown = line[left:].split()
+        assert runs(shown, full), f"{where}: row {i + 1} shows {shown} of {full}"
+        assert cells[status] in line.split(), f"{where}: row {i + 1} without its status"
 
 
-@pytest.mark.parametrize("size", [(120, 40), (80, 24)])
+@pytest.mark.parametrize("size", [(120, 40), (80, 24), (70, 24)])
 async def test_sideways_every_cell_is_whole_or_absent(size, tmp_path):
     program = tmp_path / "pick.toml"
     shutil.copy(EXAMPLE, program)

@@ -1,11 +1,12 @@
 """The waypoint grid: a program as a table, one row per waypoint, and its inline cell editor.
 
-``WaypointGrid`` is a ``DataTable`` with a cell cursor. Its columns are the joints (deg), the
-grip (mm), the speed, the tip's Cartesian pose (derived by FK, never stored), the safety status
+``WaypointGrid`` is a ``DataTable`` with a cell cursor. Its columns are the safety status, the
+joints (deg), the grip (mm), the speed, the tip's Cartesian pose (derived by FK, never stored)
 and the note. When the pane is too narrow for all of them, it shows either the joints or the
-tip's pose (``t`` switches) beside grip, speed and status. Rows keep their keys across edits and
+tip's pose (``t`` switches) beside status, grip and speed. Rows keep their keys across edits and
 only the cells that changed are rewritten, so editing never scrolls the table or moves the
-cursor. Sideways it scrolls by whole columns and never shows part of one.
+cursor. Sideways it scrolls by whole columns and never shows part of one; the row number and
+the status (a fixed column) never scroll away.
 
 ``CellEditScreen`` is the inline editor: an input over the cell, Enter commits (a refused value
 keeps the editor open with the reason), Esc cancels (the app's Esc also stops the arm).
@@ -52,7 +53,9 @@ class GridColumn:
         return self.key != "status"
 
 
+# the status comes first and never scrolls away (with the row number): which rows are red
 COLUMNS = (
+    GridColumn("status", "status", "always", "", 9, "safety status"),
     GridColumn("trunk", "trunk", "joints", "deg", 7, "trunk angle"),
     GridColumn("shoulder", "shouldr", "joints", "deg", 7, "shoulder angle"),
     GridColumn("elbow", "elbow", "joints", "deg", 7, "elbow angle (relative to the upper arm)"),
@@ -65,7 +68,6 @@ COLUMNS = (
     GridColumn("z", "z", "tip", "mm", 6, "tip z (height above the table)"),
     GridColumn("ground_pitch", "P.gnd", "tip", "deg", 6, "pitch to ground (0 level, up +)"),
     GridColumn("tip_roll", "R.tip", "tip", "deg", 6, "tip roll"),
-    GridColumn("status", "status", "always", "", 9, "safety status"),
     GridColumn("note", "note", "wide", "", 24, "note"),
 )
 BY_KEY = {c.key: c for c in COLUMNS}
@@ -165,7 +167,11 @@ class WaypointGrid(DataTable):
 
     def __init__(self, *, ascii: bool = False, id: str | None = None) -> None:
         super().__init__(
-            id=id, cursor_type="cell", zebra_stripes=True, cursor_foreground_priority="renderable"
+            id=id,
+            cursor_type="cell",
+            zebra_stripes=True,
+            cursor_foreground_priority="renderable",
+            fixed_columns=1,  # the status
         )
         self.ascii = ascii
         self.mode = "wide"
@@ -247,12 +253,12 @@ class WaypointGrid(DataTable):
         return RowKey(str(i))
 
     # --- sideways: whole columns only ---------------------------------------------------------
-    # A column cut at an edge misleads: trunk 26.41 cut to "1" reads as 1 degree. The grid
-    # scrolls sideways by whole columns and blanks a column that does not fit whole; the row
-    # number never scrolls, and the layout (``wide_width``) keeps the status column in view.
+    # A column cut at an edge misleads: trunk 26.41 cut to "1" reads as 1 degree. The row number
+    # and the status (a fixed column) never scroll; the other columns scroll by whole columns,
+    # and a column that does not fit whole at either edge is blanked.
 
     def _column_spans(self) -> list[tuple[int, int]]:
-        """(start, end) of each column, in cells from the left of the scrolling part."""
+        """(start, end) of each column, in cells from the left of the first column."""
         spans, x = [], 0
         for column in self.ordered_columns:
             width = column.get_render_width(self)
@@ -260,11 +266,17 @@ class WaypointGrid(DataTable):
             x += width
         return spans
 
+    def _fixed_width(self) -> int:
+        spans = self._column_spans()[: self.fixed_columns]
+        return spans[-1][1] if spans else 0
+
     def validate_scroll_x(self, value: float) -> float:
         value = super().validate_scroll_x(value)
-        # the offsets that start a column at the left edge, and the end (the last column whole)
+        # the offsets that put a column at the left of the scrolling part, and the end
         end = self.max_scroll_x
-        stops = sorted({float(start) for start, _ in self._column_spans() if start < end} | {end})
+        fixed = self._fixed_width()
+        spans = self._column_spans()[self.fixed_columns :]
+        stops = sorted({float(a - fixed) for a, _ in spans if a - fixed < end} | {end})
         if value in stops:
             return value
         if value > self.scroll_x:  # going right: the column it would cut goes out whole
@@ -274,23 +286,23 @@ class WaypointGrid(DataTable):
     def render_line(self, y: int) -> Strip:
         strip = super().render_line(y)
         width = strip.cell_length
-        label = self._row_label_column_width
-        scroll = int(self.scroll_x)
-        keep_from, keep_to = label, width  # blank what a column cut at either edge shows
-        for a, b in self._column_spans():
-            a, b = label + a - scroll, label + b - scroll
-            if a < label < b:
+        left = self._row_label_column_width + self._fixed_width()  # where scrolling starts
+        shift = self._row_label_column_width - int(self.scroll_x)
+        keep_from, keep_to = left, width  # blank what a column cut at either edge shows
+        for a, b in self._column_spans()[self.fixed_columns :]:
+            a, b = a + shift, b + shift
+            if a < left < b:
                 keep_from = b
             if a < width < b:
                 keep_to = a
-        if (keep_from, keep_to) == (label, width):
+        if (keep_from, keep_to) == (left, width):
             return strip
         keep_to = max(keep_to, keep_from)
         blank = self.rich_style
         return Strip.join(
             [
-                strip.crop(0, label),
-                Strip.blank(keep_from - label, blank),
+                strip.crop(0, left),
+                Strip.blank(keep_from - left, blank),
                 strip.crop(keep_from, keep_to),
                 Strip.blank(width - keep_to, blank),
             ]
