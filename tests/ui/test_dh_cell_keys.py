@@ -81,6 +81,11 @@ async def test_the_footer_and_help_show_the_nudge_keys():
     app = TmTuiApp(connect=False)
     async with app.run_test(size=(120, 40)) as pilot:
         await pilot.press("f3")
+        grid = app.query_one(DHAssistPane).query_one("#dh-table")
+        for _ in range(100):  # the tab takes the focus on its next idle; the footer follows it
+            if grid.has_focus:
+                break
+            await pilot.pause()
         await pilot.pause()
         footer = " ".join(str(w.render()) for w in app.screen.query("FooterKey") if w.display)
         assert "< >" in footer and "( )" in footer

@@ -15,9 +15,11 @@ from textual.widgets import Input
 from tm_tui.core.program import load_program
 from tm_tui.protocol.link import LineSettings
 from tm_tui.ui.app import TmTuiApp
+from tm_tui.ui.dh_grid import DHGrid
 from tm_tui.ui.dh_pane import DHAssistPane
 from tm_tui.ui.file_dialogs import AskScreen, PathScreen
 from tm_tui.ui.serial_dialogs import PortChoice, PortPickerScreen, PromptScreen
+from tm_tui.ui.serial_pane import SerialPane
 from tm_tui.ui.steady_input import PromptInput
 from tm_tui.ui.waypoints_pane import WaypointsPane
 
@@ -29,18 +31,41 @@ def box(app) -> Input:
     return app.screen.query_one(Input)
 
 
+async def focused(pilot, widget) -> None:
+    """Let the app settle until ``widget`` has the focus (a tab takes it on its next idle)."""
+    for _ in range(100):
+        if widget.has_focus:
+            return
+        await pilot.pause()
+    raise AssertionError(f"{widget} never got the focus")
+
+
 async def waypoints(pilot, app, program: Path | None = None) -> WaypointsPane:
     if program is not None:
         app.session.open_program(program)
     await pilot.press("f4")
-    await pilot.pause()
-    return app.query_one(WaypointsPane)
+    pane = app.query_one(WaypointsPane)
+    await focused(pilot, pane.grid)
+    return pane
 
 
 async def dh(pilot, app) -> DHAssistPane:
     await pilot.press("f3")
-    await pilot.pause()
-    return app.query_one(DHAssistPane)
+    pane = app.query_one(DHAssistPane)
+    await focused(pilot, pane.query_one(DHGrid))
+    return pane
+
+
+async def serial(pilot, app) -> None:
+    await pilot.press("f5")
+    await focused(pilot, app.query_one(SerialPane).command_input)
+
+
+def copy_of_example(tmp_path) -> Path:
+    """The example program in a folder of the test's own (its journal goes there too)."""
+    path = tmp_path / "pick_and_place.toml"
+    shutil.copy(EXAMPLE, path)
+    return path
 
 
 # --- the four prompts of the issue ---------------------------------------------------------------
@@ -116,11 +141,11 @@ async def test_backspace_clears_the_default_and_tab_completes_what_is_typed(tmp_
 
 
 async def test_save_as_replaces_the_programs_own_path(tmp_path, monkeypatch):
-    shutil.copy(EXAMPLE, tmp_path / "pick_and_place.toml")
+    program = copy_of_example(tmp_path)
     monkeypatch.chdir(tmp_path)
     app = TmTuiApp(connect=False)
     async with app.run_test(size=(80, 24)) as pilot:
-        await waypoints(pilot, app, tmp_path / "pick_and_place.toml")
+        await waypoints(pilot, app, program)
         await pilot.press("S")
         assert isinstance(app.screen, PathScreen) and box(app).value == "pick_and_place.toml"
         await pilot.press(*"copy.toml")
@@ -129,10 +154,10 @@ async def test_save_as_replaces_the_programs_own_path(tmp_path, monkeypatch):
         assert (tmp_path / "copy.toml").exists() and app.session.editor.path.name == "copy.toml"
 
 
-async def test_the_programs_name_is_replaced_by_what_is_typed():
+async def test_the_programs_name_is_replaced_by_what_is_typed(tmp_path):
     app = TmTuiApp(connect=False)
     async with app.run_test(size=(80, 24)) as pilot:
-        await waypoints(pilot, app, EXAMPLE)
+        await waypoints(pilot, app, copy_of_example(tmp_path))
         await pilot.press("N")
         assert isinstance(app.screen, AskScreen)
         assert box(app).value.startswith("Pick and place")
@@ -142,10 +167,10 @@ async def test_the_programs_name_is_replaced_by_what_is_typed():
         assert app.session.program.name == "Stack" and app.session.program.description == ""
 
 
-async def test_the_default_speed_is_replaced_by_what_is_typed():
+async def test_the_default_speed_is_replaced_by_what_is_typed(tmp_path):
     app = TmTuiApp(connect=False)
     async with app.run_test(size=(80, 24)) as pilot:
-        await waypoints(pilot, app, EXAMPLE)
+        await waypoints(pilot, app, copy_of_example(tmp_path))
         await pilot.press("D")
         assert isinstance(app.screen, AskScreen) and box(app).value == "240"
         await pilot.press(*"200")
@@ -154,10 +179,10 @@ async def test_the_default_speed_is_replaced_by_what_is_typed():
         assert app.session.program.default_speed == 200
 
 
-async def test_a_waypoint_cell_opened_with_enter_is_replaced_by_what_is_typed():
+async def test_a_waypoint_cell_opened_with_enter_is_replaced_by_what_is_typed(tmp_path):
     app = TmTuiApp(connect=False)
     async with app.run_test(size=(120, 40)) as pilot:
-        pane = await waypoints(pilot, app, EXAMPLE)
+        pane = await waypoints(pilot, app, copy_of_example(tmp_path))
         pane.grid.move_cursor(row=1, column=[c.key for c in pane.grid.columns_shown].index("grip"))
         await pilot.press("enter")
         assert box(app).value == "40"
@@ -191,7 +216,7 @@ async def test_the_log_file_name_is_replaced_by_what_is_typed(tmp_path, monkeypa
     monkeypatch.chdir(tmp_path)
     app = TmTuiApp(connect=False)
     async with app.run_test(size=(80, 24)) as pilot:
-        await pilot.press("f5")
+        await serial(pilot, app)
         await pilot.press("ctrl+l")
         assert isinstance(app.screen, PromptScreen)
         assert box(app).value.endswith(".log")
@@ -204,7 +229,7 @@ async def test_the_log_file_name_is_replaced_by_what_is_typed(tmp_path, monkeypa
 async def test_the_arm_symbol_is_replaced_by_what_is_typed():
     app = TmTuiApp(connect=False)
     async with app.run_test(size=(80, 24)) as pilot:
-        await pilot.press("f5")
+        await serial(pilot, app)
         await pilot.press("ctrl+n")
         assert isinstance(app.screen, PromptScreen) and box(app).value == "@"
         await pilot.press("B")

@@ -64,6 +64,10 @@ async def test_sideways_every_cell_is_whole_or_absent(size, tmp_path):
         pane._sync()
         await pilot.pause()
         grid = pane.grid
+        for _ in range(100):  # the tab takes the focus on its next idle
+            if grid.has_focus:
+                break
+            await pilot.pause()
         assert grid.has_focus
         columns = len(grid.columns_shown)
         # the cursor, column by column, to the note and back
