@@ -1,11 +1,12 @@
 """The waypoint grid: a program as a table, one row per waypoint, and its inline cell editor.
 
-``WaypointGrid`` is a ``DataTable`` with a cell cursor. Its columns are the joints (deg), the
-grip (mm), the speed, the tip's Cartesian pose (derived by FK, never stored), the safety status
+``WaypointGrid`` is a ``DataTable`` with a cell cursor. Its columns are the safety status, the
+joints (deg), the grip (mm), the speed, the tip's Cartesian pose (derived by FK, never stored)
 and the note. When the pane is too narrow for all of them, it shows either the joints or the
-tip's pose (``t`` switches) beside grip, speed and status. Rows keep their keys across edits and
+tip's pose (``t`` switches) beside status, grip and speed. Rows keep their keys across edits and
 only the cells that changed are rewritten, so editing never scrolls the table or moves the
-cursor.
+cursor. Sideways it scrolls by whole columns and never shows part of one; the row number and
+the status (a fixed column) never scroll away.
 
 ``CellEditScreen`` is the inline editor: an input over the cell, Enter commits (a refused value
 keeps the editor open with the reason), Esc cancels (the app's Esc also stops the arm).
@@ -24,11 +25,13 @@ from textual.coordinate import Coordinate
 from textual.geometry import Region
 from textual.message import Message
 from textual.screen import ModalScreen
+from textual.strip import Strip
 from textual.widgets import DataTable, Input, Static
 from textual.widgets.data_table import RowKey
 
 from tm_tui.core.program import Program
-from tm_tui.ui.steady_input import SteadyInput
+from tm_tui.ui.cell_keys import starts_number
+from tm_tui.ui.steady_input import PromptInput, TypeAhead
 
 # status words and their colours (the grid's and the views': yellow for limits, red collisions)
 STATUS_STYLES = {"ok": "green", "unreachable": "yellow", "limit": "yellow", "collision": "bold red"}
@@ -50,7 +53,9 @@ class GridColumn:
         return self.key != "status"
 
 
+# the status comes first and never scrolls away (with the row number): which rows are red
 COLUMNS = (
+    GridColumn("status", "status", "always", "", 9, "safety status"),
     GridColumn("trunk", "trunk", "joints", "deg", 7, "trunk angle"),
     GridColumn("shoulder", "shouldr", "joints", "deg", 7, "shoulder angle"),
     GridColumn("elbow", "elbow", "joints", "deg", 7, "elbow angle (relative to the upper arm)"),
@@ -63,7 +68,6 @@ COLUMNS = (
     GridColumn("z", "z", "tip", "mm", 6, "tip z (height above the table)"),
     GridColumn("ground_pitch", "P.gnd", "tip", "deg", 6, "pitch to ground (0 level, up +)"),
     GridColumn("tip_roll", "R.tip", "tip", "deg", 6, "tip roll"),
-    GridColumn("status", "status", "always", "", 9, "safety status"),
     GridColumn("note", "note", "wide", "", 24, "note"),
 )
 BY_KEY = {c.key: c for c in COLUMNS}
@@ -163,7 +167,11 @@ class WaypointGrid(DataTable):
 
     def __init__(self, *, ascii: bool = False, id: str | None = None) -> None:
         super().__init__(
-            id=id, cursor_type="cell", zebra_stripes=True, cursor_foreground_priority="renderable"
+            id=id,
+            cursor_type="cell",
+            zebra_stripes=True,
+            cursor_foreground_priority="renderable",
+            fixed_columns=1,  # the status
         )
         self.ascii = ascii
         self.mode = "wide"
@@ -244,6 +252,62 @@ class WaypointGrid(DataTable):
     def _row_key(self, i: int) -> RowKey:
         return RowKey(str(i))
 
+    # --- sideways: whole columns only ---------------------------------------------------------
+    # A column cut at an edge misleads: trunk 26.41 cut to "1" reads as 1 degree. The row number
+    # and the status (a fixed column) never scroll; the other columns scroll by whole columns,
+    # and a column that does not fit whole at either edge is blanked.
+
+    def _column_spans(self) -> list[tuple[int, int]]:
+        """(start, end) of each column, in cells from the left of the first column."""
+        spans, x = [], 0
+        for column in self.ordered_columns:
+            width = column.get_render_width(self)
+            spans.append((x, x + width))
+            x += width
+        return spans
+
+    def _fixed_width(self) -> int:
+        spans = self._column_spans()[: self.fixed_columns]
+        return spans[-1][1] if spans else 0
+
+    def validate_scroll_x(self, value: float) -> float:
+        value = super().validate_scroll_x(value)
+        # the offsets that put a column at the left of the scrolling part, and the end
+        end = self.max_scroll_x
+        fixed = self._fixed_width()
+        spans = self._column_spans()[self.fixed_columns :]
+        stops = sorted({float(a - fixed) for a, _ in spans if a - fixed < end} | {end})
+        if value in stops:
+            return value
+        if value > self.scroll_x:  # going right: the column it would cut goes out whole
+            return next((x for x in stops if x >= value), end)
+        return max((x for x in stops if x <= value), default=0.0)
+
+    def render_line(self, y: int) -> Strip:
+        strip = super().render_line(y)
+        width = strip.cell_length
+        left = self._row_label_column_width + self._fixed_width()  # where scrolling starts
+        shift = self._row_label_column_width - int(self.scroll_x)
+        keep_from, keep_to = left, width  # blank what a column cut at either edge shows
+        for a, b in self._column_spans()[self.fixed_columns :]:
+            a, b = a + shift, b + shift
+            if a < left < b:
+                keep_from = b
+            if a < width < b:
+                keep_to = a
+        if (keep_from, keep_to) == (left, width):
+            return strip
+        keep_to = max(keep_to, keep_from)
+        blank = self.rich_style
+        return Strip.join(
+            [
+                strip.crop(0, left),
+                Strip.blank(keep_from - left, blank),
+                strip.crop(keep_from, keep_to),
+                Strip.blank(width - keep_to, blank),
+            ]
+        )
+
     # --- reading ------------------------------------------------------------------------------
 
     @property
@@ -287,7 +351,7 @@ class WaypointGrid(DataTable):
             event.prevent_default()
             return
         # typing a number on a cell starts editing it with that character, as in a spreadsheet
-        if char and len(char) == 1 and char in "0123456789-+." and self.row_count:
+        if starts_number(char) and self.row_count:
             event.stop()
             event.prevent_default()
             self._request(char)
@@ -304,7 +368,7 @@ class WaypointGrid(DataTable):
         return text
 
 
-class CellEditScreen(ModalScreen[None]):
+class CellEditScreen(TypeAhead, ModalScreen[None]):
     """An input over one cell. Enter asks ``commit(text)``: None means done (the screen
     closes), a text is why the value was refused (shown, the editor stays). Esc cancels."""
 
@@ -351,7 +415,7 @@ class CellEditScreen(ModalScreen[None]):
         self.refused: str | None = None
 
     def compose(self) -> ComposeResult:
-        yield SteadyInput(self.value, id="cell-input", select_on_focus=self.select_all)
+        yield PromptInput(self.value, id="cell-input", select=self.select_all)
         yield Static(self._help_text(), id="cell-help")
 
     def _help_text(self) -> Text:
@@ -373,16 +437,7 @@ class CellEditScreen(ModalScreen[None]):
         help_ = self.query_one("#cell-help", Static)
         help_.styles.width = self.help_at.width
         help_.styles.offset = (self.help_at.x, self.help_at.y)
-        if not self.select_all:
-            box.cursor_position = len(self.value)
         box.focus()
-
-    def on_key(self, event: events.Key) -> None:
-        # keys that arrive before the input has focus still go into it
-        box = self.query_one("#cell-input", Input)
-        if not box.has_focus and event.character and event.character.isprintable():
-            event.stop()
-            box.insert_text_at_cursor(event.character)
 
     def on_input_submitted(self, event: Input.Submitted) -> None:
         event.stop()
