@@ -33,6 +33,7 @@ import os
 import re
 import secrets
 import socket
+import stat
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -41,6 +42,7 @@ from pathlib import Path
 from tm_tui.core.arm import ArmProfile
 from tm_tui.core.errors import ProgramFileError, TmTuiError
 from tm_tui.core.program import Program, ProgramEditor, dumps_program, loads_program
+from tm_tui.core.tomlio import read_file_bytes, read_text_file
 
 try:  # POSIX: the lock that tells a live session from a crashed one
     import fcntl
@@ -75,8 +77,8 @@ def _file_sha(path: Path | None) -> str | None:
     if path is None:
         return None
     try:
-        return _sha(path.read_bytes())
-    except OSError:
+        return _sha(read_file_bytes(path, ProgramFileError))
+    except ProgramFileError:  # gone, a folder, a FIFO or a device: not the file it started from
         return None
 
 
@@ -368,11 +370,13 @@ class Recovery:
 def _read(path: Path, pointer: Path | None = None) -> tuple[Recovery | None, bool]:
     """(recovery or None, live). Holding the lock while reading keeps a finder in another
     process from pruning the same journal at the same time."""
-    try:
-        fd = os.open(path, os.O_RDONLY)
+    try:  # O_NONBLOCK: a FIFO named like a journal must not block recovery
+        fd = os.open(path, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0))
     except OSError:
         return None, False
     try:
+        if not stat.S_ISREG(os.fstat(fd).st_mode):
+            return None, True  # not a journal we wrote: skip it, and leave it where it is
         if not _lock(fd):
             return None, True
         data = b""
@@ -384,7 +388,7 @@ def _read(path: Path, pointer: Path | None = None) -> tuple[Recovery | None, boo
     for raw in data.split(b"\n"):  # the last element is "" or a torn line
         try:
             obj = json.loads(raw)
-        except ValueError:
+        except (ValueError, RecursionError):  # a torn line, or hostile nesting
             continue
         if not isinstance(obj, dict):
             continue
@@ -395,27 +399,42 @@ def _read(path: Path, pointer: Path | None = None) -> tuple[Recovery | None, boo
     if header is None or last is None:
         return None, False
     prog = header.get("program_path")
-    program_path = Path(prog) if prog else None
+    program_path = Path(prog) if isinstance(prog, str) and prog else None
     current = _file_sha(program_path)
     base = header.get("base_sha256")
     rec = Recovery(
         journal_path=path,
         program_path=program_path,
         text=last["program"],
-        edits=int(last.get("n", 1)),
-        label=str(last.get("label", "")),
-        time=float(last.get("time", 0.0)),
-        host=str(header.get("host", "")),
+        edits=_count(last.get("n")),
+        label=_text(last.get("label")),
+        time=_when(last.get("time")),
+        host=_text(header.get("host")),
         base_changed=current != base,
         pointer=pointer,
     )
     if program_path is not None and current is not None:
         try:
-            if program_path.read_text(encoding="utf-8") == rec.text:
+            if read_text_file(program_path, ProgramFileError) == rec.text:
                 return None, False  # the file already holds exactly this: nothing to recover
-        except (OSError, UnicodeDecodeError):
+        except ProgramFileError:
             pass
     return rec, False
+
+
+def _count(value: object) -> int:
+    """A record's edit count; a damaged one must not cost the work it records."""
+    return value if isinstance(value, int) and not isinstance(value, bool) and value > 0 else 1
+
+
+def _text(value: object) -> str:
+    return value if isinstance(value, str) else ""
+
+
+def _when(value: object) -> float:
+    """A record's time (seconds since 1970); a damaged one reads as unknown (0)."""
+    ok = isinstance(value, int | float) and not isinstance(value, bool)
+    return float(value) if ok and 0 <= value < 1e11 else 0.0
 
 
 def _gather(candidates: list[tuple[Path, Path | None]]) -> list[Recovery]:
@@ -445,8 +464,8 @@ def _pointed(folder: Path) -> list[tuple[Path, Path | None]]:
     out = []
     for pointer in folder.glob(f"*{POINTER_SUFFIX}"):
         try:
-            target = Path(pointer.read_text(encoding="utf-8").strip())
-        except OSError:
+            target = Path(read_text_file(pointer, ProgramFileError).strip())
+        except ProgramFileError:
             continue
         if target.exists():
             out.append((target, pointer))

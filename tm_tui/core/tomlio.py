@@ -6,8 +6,11 @@ Every file carries a ``format`` and ``version`` key. A bad file raises the calle
 
 from __future__ import annotations
 
+import errno
 import os
 import re
+import reprlib
+import stat
 import tempfile
 import tomllib
 from collections.abc import Callable, Mapping
@@ -18,32 +21,169 @@ from tm_tui.core.errors import FileFormatError
 
 _LINE_COL = re.compile(r"\(at line (\d+), column (\d+)\)")
 
+# A file people keep is a few kB (a 9999-waypoint program is about 2 MB): anything far bigger is
+# the wrong file, and reading it whole would only exhaust memory before saying so.
+MAX_TEXT_BYTES = 16 * 1024 * 1024
+# Tables and lists nest two or three deep in every format tm-tui reads; far deeper data is not
+# one of its files, and Python code walking it (even printing it) would exhaust the stack.
+MAX_NESTING = 32
+
+
+def read_text_file(path: Path | str, error: type[FileFormatError]) -> str:
+    """The UTF-8 text of a regular file (symlinks followed); anything else raises ``error``.
+
+    Every file tm-tui reads comes through here (or ``read_file_bytes``), so each reader gets the
+    same refusals and the same one-line reasons.
+    """
+    data = read_file_bytes(path, error)
+    try:
+        return data.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        line = data.count(b"\n", 0, exc.start) + 1
+        raise error(
+            path, f"not a text file (byte 0x{data[exc.start]:02x} is not UTF-8)", line=line
+        ) from None
+
+
+def read_file_bytes(
+    path: Path | str, error: type[FileFormatError], *, limit: int = MAX_TEXT_BYTES
+) -> bytes:
+    """The bytes of a regular file (symlinks followed), at most ``limit``; else ``error``.
+
+    A FIFO, a terminal or a device such as /dev/zero is refused before it is opened, so a
+    reader never blocks waiting for a writer nor reads for ever; a folder, a symlink loop, a
+    missing or unreadable file each get a one-line reason.
+    """
+    path = Path(path)
+    try:
+        before = os.stat(path)
+        if not stat.S_ISREG(before.st_mode):
+            raise error(path, _not_a_file(before.st_mode))
+        # O_NONBLOCK: should the path turn into a FIFO after the check, opening does not wait
+        flags = os.O_RDONLY | getattr(os, "O_NONBLOCK", 0) | getattr(os, "O_CLOEXEC", 0)
+        fd = os.open(path, flags)
+    except OSError as exc:
+        raise error(path, _os_reason(exc)) from None
+    try:
+        now = os.fstat(fd)
+        if not stat.S_ISREG(now.st_mode):
+            raise error(path, _not_a_file(now.st_mode))
+        too_big = f"too big for a tm-tui file (more than {_size(limit)})"
+        if now.st_size > limit:
+            raise error(path, too_big)
+        chunks = []
+        total = 0
+        while chunk := os.read(fd, 1 << 16):  # bounded even if the file grows while we read
+            total += len(chunk)
+            if total > limit:
+                raise error(path, too_big)
+            chunks.append(chunk)
+    except OSError as exc:
+        raise error(path, _os_reason(exc)) from None
+    finally:
+        os.close(fd)
+    return b"".join(chunks)
+
+
+def _not_a_file(mode: int) -> str:
+    if stat.S_ISDIR(mode):
+        return "is a folder, not a file"
+    kind = (
+        "a named pipe (FIFO)"
+        if stat.S_ISFIFO(mode)
+        else "a device"
+        if stat.S_ISCHR(mode) or stat.S_ISBLK(mode)
+        else "a socket"
+        if stat.S_ISSOCK(mode)
+        else "not a regular file"
+    )
+    return f"is {kind}, not a regular file: give the path of a saved file"
+
+
+def _os_reason(exc: OSError) -> str:
+    reasons = {
+        errno.ENOENT: "no such file",
+        errno.ENOTDIR: "no such file (a part of the path is not a folder)",
+        errno.ELOOP: "a symbolic link loop (the link points, in the end, to itself)",
+        errno.EACCES: "permission denied",
+        errno.EPERM: "permission denied",
+        errno.EISDIR: "is a folder, not a file",
+        errno.ENAMETOOLONG: "the file name is too long",
+    }
+    return reasons.get(exc.errno, f"cannot be read ({exc.strerror or exc})")
+
+
+def _size(n: int) -> str:
+    return f"{n / (1024 * 1024):.0f} MB" if n >= 1024 * 1024 else f"{n} bytes"
+
 
 def parse_toml(text: str, path: object, error: type[FileFormatError]) -> dict[str, Any]:
-    """Parse TOML text; a syntax error becomes ``error`` with the line it occurred on."""
+    """Parse TOML text; a syntax error becomes ``error`` with the line it occurred on.
+
+    Besides TOML's own errors, refuses what tomllib lets through or dies on: nesting deeper
+    than ``MAX_NESTING`` (RecursionError in tomllib from about 1000 levels), integers with
+    thousands of digits (ValueError) and text holding a lone surrogate (cannot be saved).
+    """
     try:
-        return tomllib.loads(text)
+        data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         msg = str(exc)
         m = _LINE_COL.search(msg)
         line = int(m.group(1)) if m else None
         why = _LINE_COL.sub("", msg).strip() or "not valid TOML"
         raise error(path, f"not valid TOML: {why}", line=line) from None
+    except RecursionError:
+        raise error(path, f"not valid TOML: nested too deeply (at most {MAX_NESTING})") from None
+    except ValueError as exc:  # a number too long for Python's int conversion limit
+        raise error(path, f"not valid TOML: {str(exc).split(':')[0]}") from None
+    why = _odd_data(data)
+    if why:
+        raise error(path, f"not valid TOML: {why}")
+    return data
+
+
+def _odd_data(data: Any) -> str | None:
+    """Why parsed data cannot be one of our files (too deep, a lone surrogate), else None."""
+    stack = [(data, 0)]
+    while stack:  # iterative: the point is not to recurse on hostile nesting
+        value, depth = stack.pop()
+        if depth > MAX_NESTING:
+            return f"nested too deeply (at most {MAX_NESTING})"
+        if isinstance(value, dict):
+            for key, item in value.items():
+                if _has_surrogate(key):
+                    return f"the key {_show(key)} holds an escape that is not a character"
+                stack.append((item, depth + 1))
+        elif isinstance(value, list):
+            stack.extend((item, depth + 1) for item in value)
+        elif isinstance(value, str) and _has_surrogate(value):
+            return f"the text {_show(value)} holds an escape that is not a character"
+    return None
+
+
+def _has_surrogate(text: str) -> bool:
+    try:
+        text.encode("utf-8")
+    except UnicodeEncodeError:
+        return True
+    return False
+
+
+_SHORT = reprlib.Repr()
+_SHORT.maxstring = 40
+_SHORT.maxother = 40
+_SHORT.maxlevel = 2
+_SHORT.maxlist = _SHORT.maxdict = 4
+
+
+def _show(value: object) -> str:
+    """A value for an error message: short, and safe on hostile data (deep, huge, surrogates)."""
+    return _SHORT.repr(value).encode("ascii", "backslashreplace").decode("ascii")
 
 
 def read_toml(path: Path | str, error: type[FileFormatError]) -> tuple[dict[str, Any], str]:
     """Read and parse a TOML file; returns (data, text) so later checks can find lines."""
-    path = Path(path)
-    try:
-        text = path.read_text(encoding="utf-8")
-    except FileNotFoundError:
-        raise error(path, "no such file") from None
-    except IsADirectoryError:
-        raise error(path, "is a folder, not a file") from None
-    except PermissionError:
-        raise error(path, "permission denied") from None
-    except UnicodeDecodeError:
-        raise error(path, "not a text file (it is not UTF-8)") from None
+    text = read_text_file(path, error)
     return parse_toml(text, path, error), text
 
 
@@ -104,9 +244,9 @@ def require(
     if float in kinds and isinstance(value, int) and not isinstance(value, bool):
         return float(value)
     if isinstance(value, bool) and bool not in kinds:
-        raise fail(dotted, f"expected {_kind_name(kinds)}, got {value!r}")
+        raise fail(dotted, f"expected {_kind_name(kinds)}, got {_show(value)}")
     if not isinstance(value, kinds):
-        raise fail(dotted, f"expected {_kind_name(kinds)}, got {value!r}")
+        raise fail(dotted, f"expected {_kind_name(kinds)}, got {_show(value)}")
     return value
 
 
@@ -128,10 +268,10 @@ def check_format(
     """Check the ``format`` and ``version`` keys; returns the version."""
     fmt = data.get("format")
     if fmt != expected:
-        raise fail("format", f'expected format = "{expected}", got {fmt!r}')
+        raise fail("format", f'expected format = "{expected}", got {_show(fmt)}')
     version = data.get("version")
     if not isinstance(version, int) or isinstance(version, bool) or version < 1:
-        raise fail("version", f"expected a whole number >= 1, got {version!r}")
+        raise fail("version", f"expected a whole number >= 1, got {_show(version)}")
     if version > max_version:
         raise fail(
             "version",
