@@ -38,7 +38,7 @@ def base_text():
     ("old", "new", "key", "why"),
     [
         ("max_deg = 144.0", 'max_deg = "lots"', "joints.shoulder.max_deg", "expected a number"),
-        ("min_deg = -149.0", "min_deg = 10.0", "joints.elbow.min_deg", "above max_deg"),
+        ("min_deg = -149.0", "min_deg = 10.0", "joints.elbow.min_deg", "below max_deg"),
         ("program_steps = 53", "program_steps = 0", "memory.program_steps", "at least 1"),
         ('command_symbol = "@"', 'command_symbol = "@@"', "serial.command_symbol", "single"),
         ("version = 1", "version = 9", "version", "newer"),

@@ -385,7 +385,7 @@ def test_dimensions_come_from_the_profile_file(tmp_path):
         ("finger_radius_mm = 6.0", "finger_radius_mm = 30.0", "finger_length_mm", "thick"),
         ("base_top_mm = 177.8", "base_top_mm = -1.0", "base_top_mm", "above the table"),
         ("forearm_radius_mm = 19.0", "forearm_radius_mm = -2.0", "forearm_radius_mm", "zero"),
-        ("path_step_mm = 3.0", "path_step_mm = 0.0", "path_step_mm", "positive"),
+        ("path_step_mm = 3.0", "path_step_mm = 0.0", "path_step_mm", "at least 0.1 mm"),
     ],
 )
 def test_bad_collision_dimensions_are_refused(tmp_path, old, new, key, why):

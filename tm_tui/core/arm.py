@@ -157,6 +157,64 @@ def _section(cls, data: dict[str, Any], where: str, fail, *, integer=()) -> Any:
     return cls(**values)
 
 
+# Ranges that make physical sense for every number a profile holds. They keep out values that
+# turn a check off (-inf table height), make it loop for ever (a path step of 1e-300 mm) or
+# overflow the arithmetic (a 1e308 mm arm), while leaving room for any desktop arm.
+MAX_LENGTH_MM = 10_000.0  # 10 m: no link, radius or height of a desk arm comes near
+MIN_LENGTH_MM = 0.1  # shorter is not a link; squares of tinier lengths underflow
+MAX_JOINT_DEG = 720.0  # two turns either way
+STEPS_PER_UNIT = (0.01, 100_000.0)  # half-steps per degree or per inch of grip
+TICK_US = (1.0, 10_000.0)  # the speed model's delay tick: 1 us .. 10 ms per count
+PATH_STEP_MM = (0.1, 50.0)
+PROGRAM_STEPS = (1, 255)  # the @QWRITE step number is one byte
+BAUD_RANGE = (110, 9600)  # the TeachMover's baud switch (TEACHMOVER.md, "Serial")
+# The longest move the joint ranges allow (every joint end to end) must be checkable in well
+# under a second; a profile whose path step would need more samples than this is refused.
+MAX_MOVE_SAMPLES = 250_000
+
+
+def is_command_symbol(symbol: object) -> bool:
+    """One printable ASCII character that is not a digit, a comma, a minus or a space.
+
+    The arm reads digits, commas and minus signs as numbers (TEACHMOVER.md, "Daisy chain");
+    the rule matches ``tm_tui.protocol.commands.check_symbol``.
+    """
+    return (
+        isinstance(symbol, str)
+        and len(symbol) == 1
+        and 33 <= ord(symbol) <= 126
+        and not symbol.isdigit()
+        and symbol not in ",-"
+    )
+
+
+def _check_range(
+    value: float,
+    key: str,
+    fail,
+    low: float,
+    high: float,
+    *,
+    low_open: bool = False,
+    high_open: bool = False,
+    unit: str = "",
+) -> None:
+    """Refuse a value that is not finite or lies outside low..high (open ends excluded)."""
+    u = f" {unit}" if unit else ""
+    if not math.isfinite(value):
+        raise fail(key, f"must be a finite number, got {value}")
+    if (value <= low) if low_open else (value < low):
+        above = "more than" if low_open else "at least"
+        raise fail(key, f"must be {above} {low:g}{u}, got {value:g}{u}")
+    if (value >= high) if high_open else (value > high):
+        below = "less than" if high_open else "at most"
+        raise fail(key, f"must be {below} {high:g}{u}, got {value:g}{u}")
+
+
+def _length(value: float, key: str, fail, *, low: float = MIN_LENGTH_MM) -> None:
+    _check_range(value, key, fail, low, MAX_LENGTH_MM, high_open=True, unit="mm")
+
+
 def profile_from_dict(
     data: dict[str, Any], text: str = "", path: object = "<profile>"
 ) -> ArmProfile:
@@ -169,9 +227,7 @@ def profile_from_dict(
     name = require(data, "name", str, where="", fail=fail, default="arm")
     geometry = _section(Geometry, data.get("geometry", {}), "geometry", fail)
     for f in fields(Geometry):
-        value = getattr(geometry, f.name)
-        if not value > 0:
-            raise fail(f"geometry.{f.name}", f"must be a positive length, got {value}")
+        _length(getattr(geometry, f.name), f"geometry.{f.name}", fail)
 
     joints_data = data.get("joints")
     if not isinstance(joints_data, dict):
@@ -182,13 +238,19 @@ def profile_from_dict(
         where = f"joints.{jname}"
         if not isinstance(jd, dict):
             raise fail(where, "missing")
+        for key in jd:
+            if key not in ("min_deg", "max_deg", "steps_per_deg"):
+                raise fail(
+                    f"{where}.{key}", "unknown key (expected min_deg, max_deg, steps_per_deg)"
+                )
         lo = require(jd, "min_deg", float, where=where, fail=fail)
         hi = require(jd, "max_deg", float, where=where, fail=fail)
         spd = require(jd, "steps_per_deg", float, where=where, fail=fail)
-        if lo > hi:
-            raise fail(f"{where}.min_deg", f"min_deg {lo} is above max_deg {hi}")
-        if spd <= 0:
-            raise fail(f"{where}.steps_per_deg", f"must be positive, got {spd}")
+        for key, value in (("min_deg", lo), ("max_deg", hi)):
+            _check_range(value, f"{where}.{key}", fail, -MAX_JOINT_DEG, MAX_JOINT_DEG, unit="deg")
+        if not lo < hi:
+            raise fail(f"{where}.min_deg", f"min_deg {lo:g} must be below max_deg {hi:g}")
+        _check_range(spd, f"{where}.steps_per_deg", fail, *STEPS_PER_UNIT)
         joints.append(JointSpec(jname, lo, hi, spd))
     extra = set(joints_data) - set(JOINT_NAMES)
     if extra:
@@ -197,10 +259,11 @@ def profile_from_dict(
         )
 
     grip = _section(Grip, data.get("grip", {}), "grip", fail)
-    if grip.min_mm > grip.max_mm or grip.min_mm < 0:
-        raise fail("grip.min_mm", f"grip range {grip.min_mm}..{grip.max_mm} mm is not valid")
-    if grip.steps_per_inch <= 0:
-        raise fail("grip.steps_per_inch", "must be positive")
+    _length(grip.min_mm, "grip.min_mm", fail, low=0.0)
+    _length(grip.max_mm, "grip.max_mm", fail)
+    if not grip.min_mm < grip.max_mm:
+        raise fail("grip.min_mm", f"grip range {grip.min_mm:g}..{grip.max_mm:g} mm is not valid")
+    _check_range(grip.steps_per_inch, "grip.steps_per_inch", fail, *STEPS_PER_UNIT)
 
     speed = _section(
         SpeedModel,
@@ -214,21 +277,25 @@ def profile_from_dict(
     for key in ("default", "fast", "medium", "slow"):
         if not speed.min <= getattr(speed, key) <= speed.max:
             raise fail(f"speed.{key}", f"must lie within {speed.min}..{speed.max}")
-    if speed.tick_us <= 0:
-        raise fail("speed.tick_us", "must be positive")
+    _check_range(speed.tick_us, "speed.tick_us", fail, *TICK_US, unit="us")
 
     serial = _section(SerialSettings, data.get("serial", {}), "serial", fail, integer=("baud",))
-    if len(serial.command_symbol) != 1 or not serial.command_symbol.isprintable():
-        raise fail("serial.command_symbol", "must be a single printable character")
-    if serial.baud <= 0:
-        raise fail("serial.baud", "must be positive")
+    if not is_command_symbol(serial.command_symbol):
+        raise fail(
+            "serial.command_symbol",
+            "must be a single printable character other than a digit, a comma, a minus or a "
+            f"space (like @ or A), got {serial.command_symbol!r}",
+        )
+    _check_range(serial.baud, "serial.baud", fail, *BAUD_RANGE)
 
     memory = data.get("memory", {})
     if not isinstance(memory, dict):
         raise fail("memory", "expected a table")
+    for key in memory:
+        if key != "program_steps":
+            raise fail(f"memory.{key}", "unknown key (expected program_steps)")
     steps = require(memory, "program_steps", int, where="memory", fail=fail, default=53)
-    if steps < 1:
-        raise fail("memory.program_steps", "must be at least 1")
+    _check_range(steps, "memory.program_steps", fail, *PROGRAM_STEPS)
 
     collision = _section(CollisionModel, data.get("collision", {}), "collision", fail)
     _check_collision(collision, geometry, fail)
@@ -248,25 +315,31 @@ def profile_from_dict(
     for key in data:
         if key not in known:
             raise fail(key, "unknown key")
-    return ArmProfile(
+    profile = ArmProfile(
         name, geometry, tuple(joints), grip, speed, serial, steps, collision, source=str(path)
     )
+    _check_path_samples(profile, fail)
+    return profile
 
 
 def _check_collision(c: CollisionModel, geometry: Geometry, fail) -> None:
     """The collision model must describe a body the checks can reason about."""
-    for key in ("path_step_mm", "base_radius_mm", "finger_length_mm"):
-        if not getattr(c, key) > 0:
-            raise fail(f"collision.{key}", f"must be positive, got {getattr(c, key)}")
+    _check_range(c.table_z_mm, "collision.table_z_mm", fail, -MAX_LENGTH_MM, MAX_LENGTH_MM)
+    _length(c.table_margin_mm, "collision.table_margin_mm", fail, low=0.0)
+    _check_range(c.base_top_mm, "collision.base_top_mm", fail, -MAX_LENGTH_MM, MAX_LENGTH_MM)
+    _check_range(c.path_step_mm, "collision.path_step_mm", fail, *PATH_STEP_MM, unit="mm")
     for key in (
-        "table_margin_mm",
+        "base_radius_mm",
+        "finger_length_mm",
         "upper_arm_radius_mm",
         "forearm_radius_mm",
         "wrist_radius_mm",
         "finger_radius_mm",
     ):
-        if not getattr(c, key) >= 0:
-            raise fail(f"collision.{key}", f"must be zero or more, got {getattr(c, key)}")
+        value = getattr(c, key)
+        if not value > 0:  # a radius of zero (or less) would let a link pass through the table
+            raise fail(f"collision.{key}", f"must be more than zero, got {value:g}")
+        _length(value, f"collision.{key}", fail, low=0.0)
     if not c.base_top_mm > c.table_z_mm:
         raise fail(
             "collision.base_top_mm",
@@ -284,6 +357,35 @@ def _check_collision(c: CollisionModel, geometry: Geometry, fail) -> None:
             "collision.finger_length_mm",
             f"a finger {c.finger_length_mm:g} mm long cannot be "
             f"{2 * c.finger_radius_mm:g} mm thick (twice finger_radius_mm)",
+        )
+
+
+def most_move_samples(profile: ArmProfile) -> int:
+    """Samples the path check takes for the longest move the ranges allow: every joint from one
+    end of its range to the other, the grip from closed to open (the profile's worst case).
+
+    The same count as ``core/safety.py``'s ``_sample_count`` (a test keeps the two equal), in
+    plain math so that loading a profile needs no numpy.
+    """
+    g, c = profile.geometry, profile.collision
+    span = [math.radians(j.max_deg - j.min_deg) for j in profile.joints]
+    h_max = 0.5 * profile.grip.max_mm + c.finger_radius_mm
+    hand = g.wrist_to_tip_mm + h_max
+    levers = (g.upper_arm_mm + g.forearm_mm + hand, g.forearm_mm + hand, hand, h_max)
+    travel = sum(s * lever for s, lever in zip(span[1:], levers, strict=True))
+    travel += 0.5 * (profile.grip.max_mm - profile.grip.min_mm)
+    return max(1, math.ceil(travel / c.path_step_mm)) + 1
+
+
+def _check_path_samples(profile: ArmProfile, fail) -> None:
+    """The longest move the ranges allow must be checkable in bounded time."""
+    n = most_move_samples(profile)
+    if n > MAX_MOVE_SAMPLES:
+        step = profile.collision.path_step_mm
+        raise fail(
+            "collision.path_step_mm",
+            f"a {step:g} mm path step needs {n} samples to check the longest move these "
+            f"lengths and joint ranges allow (at most {MAX_MOVE_SAMPLES}): use a larger step",
         )
 
 
