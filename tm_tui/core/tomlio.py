@@ -64,6 +64,9 @@ def read_file_bytes(
         fd = os.open(path, flags)
     except OSError as exc:
         raise error(path, _os_reason(exc)) from None
+    except ValueError:  # a NUL in the name (a typed path can hold one; no file name can)
+        shown = str(path).replace("\0", "\\0")
+        raise error(shown, "no such file (the name holds a NUL character)") from None
     try:
         now = os.fstat(fd)
         if not stat.S_ISREG(now.st_mode):
