@@ -33,10 +33,17 @@ from hypothesis import strategies as st
 from tm_tui.core import arm as arm_module
 from tm_tui.core.arm import ArmProfile, default_profile, load_profile, most_move_samples
 from tm_tui.core.dhfile import load_dh
-from tm_tui.core.errors import DHFileError, FileFormatError, ProfileError, ProgramFileError
+from tm_tui.core.errors import (
+    DHFileError,
+    FileFormatError,
+    ProfileError,
+    ProgramFileError,
+    TmTuiError,
+)
 from tm_tui.core.journal import JOURNAL_MAGIC, JOURNAL_SUFFIX, find_all_recoverable
 from tm_tui.core.program import load_program
 from tm_tui.core.safety import check_pose, check_segment
+from tm_tui.core.steps import steps_from_joints
 from tm_tui.core.teachmover import TeachMover
 
 ROOT = Path(__file__).parents[2]
@@ -120,6 +127,15 @@ def assert_valid_profile(p: ArmProfile) -> None:
     check_pose(p, p.home_deg, p.grip.min_mm)
     mid = [(j.min_deg + j.max_deg) / 2 for j in p.joints]
     check_segment(p, p.home_deg, p.grip.min_mm, mid, p.grip.max_mm, from_actual=True)
+    x, y, z = arm.tip(mid)
+    try:
+        arm.ik(x, y, z, -math.pi / 2, 0.0)
+    except TmTuiError:  # unreachable or out of range is a typed answer
+        pass
+    try:
+        steps_from_joints(p, mid, p.grip.max_mm)
+    except TmTuiError:  # a geared-down joint may need counts beyond 16 bits: a typed answer
+        pass
 
 
 def assert_valid_program(prog) -> None:
