@@ -50,6 +50,12 @@ HEAD = 'format = "tm-tui-dh"\nversion = 1\n'
         ('convention = "craig"\n[[link]]\n', "convention", "standard"),
         ("", "link", "at least one"),
         ("[[link]]\n[[link]]\nalpha = 3\n", "link.2.alpha", "unknown key"),
+        # hostile numbers: two 1e308 mm links made every transform infinite
+        ("[[link]]\na_mm = 1e308\n[[link]]\na_mm = 1e308\n", "link.1.a_mm", "within ±10000 mm"),
+        ("[[link]]\nd_mm = -2e4\n", "link.1.d_mm", "within ±10000 mm"),
+        ("[[link]]\ntheta_deg = 1e300\n", "link.1.theta_deg", "within ±360 deg"),
+        ("[[link]]\nq_min_deg = -1e9\nq_max_deg = 1\n", "link.1.q_min_deg", "±720 deg"),
+        ("[[link]]\nalpha_deg = nan\n", "link.1.alpha_deg", "finite"),
     ],
 )
 def test_bad_tables_are_reported(body, key, why):

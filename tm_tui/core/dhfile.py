@@ -56,6 +56,19 @@ _LINK_KEYS = {
 }
 
 
+# The bounds the table editor applies to a typed value (core/dhtable.py): they catch typos (a
+# 2 km link, a 7-turn twist) and keep a chain's transforms finite (two 1e308 mm links overflow).
+MAX_LENGTH_MM = 10_000.0
+MAX_ANGLE_DEG = 360.0
+MAX_LIMIT_DEG = 720.0
+
+
+def _bound(key: str) -> tuple[float, str]:
+    if key.endswith("_mm"):
+        return MAX_LENGTH_MM, "mm"
+    return (MAX_LIMIT_DEG if key.startswith("q_") else MAX_ANGLE_DEG), "deg"
+
+
 def chain_from_dict(data: dict[str, Any], text: str = "", path: object = "<dh>") -> DHChain:
     def fail(key: str, why: str) -> DHFileError:
         return DHFileError(path, why, key=key, line=key_line(text, key))
@@ -89,6 +102,9 @@ def chain_from_dict(data: dict[str, Any], text: str = "", path: object = "<dh>")
             value = require(_row, key, float, where=_where, fail=fail, default=default)
             if not math.isfinite(value):
                 raise fail(f"{_where}.{key}", f"must be a finite number, got {value}")
+            bound, unit = _bound(key)
+            if abs(value) > bound:
+                raise fail(f"{_where}.{key}", f"must be within ±{bound:g} {unit}, got {value:g}")
             return value
 
         revolute = joint == REVOLUTE
