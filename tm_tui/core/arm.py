@@ -177,7 +177,7 @@ def is_command_symbol(symbol: object) -> bool:
     """One printable ASCII character that is not a digit, a comma, a minus or a space.
 
     The arm reads digits, commas and minus signs as numbers (TEACHMOVER.md, "Daisy chain");
-    the rule matches ``tm_tui.protocol.commands.check_symbol``.
+    ``tm_tui.protocol.commands.check_symbol`` applies the same rule to every line sent.
     """
     return (
         isinstance(symbol, str)

@@ -20,6 +20,7 @@ import warnings
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
 
+from tm_tui.core.arm import is_command_symbol
 from tm_tui.core.errors import StepRangeError
 from tm_tui.protocol.errors import CommandError, ProtocolError, quote
 
@@ -76,13 +77,7 @@ def as_integer(value: object, what: str) -> int:
 
 def check_symbol(symbol: str) -> str:
     """A command symbol is one printable, non-space ASCII character that is not a digit or comma."""
-    if (
-        not isinstance(symbol, str)
-        or len(symbol) != 1
-        or not (33 <= ord(symbol) <= 126)
-        or symbol.isdigit()
-        or symbol in ",-"
-    ):
+    if not is_command_symbol(symbol):  # one rule, shared with the profile check
         raise CommandError(
             f"a command symbol must be one printable character other than a digit, '-' or ',' "
             f"(like @ or A), got {symbol!r}"
