@@ -117,6 +117,9 @@ def test_missing_joint_and_missing_file(tmp_path):
         ("baud = 9600", "baud = 0", "serial.baud", "at least 110"),
         ("baud = 9600", "baud = -9600", "serial.baud", "at least 110"),
         ("baud = 9600", "baud = 99999999999999999999", "serial.baud", "at most 9600"),
+        ("baud = 9600", "baud = 1" + "0" * 400, "serial.baud", "at most 9600"),
+        ("upper_arm_mm = 177.8", "upper_arm_mm = 1" + "0" * 400, "geometry.upper_arm_mm", "size"),
+        ("min = 0", "min = -1" + "0" * 400, "speed.max", "within 0..254"),
         ('command_symbol = "@"', 'command_symbol = "5"', "serial.command_symbol", "digit"),
         ('command_symbol = "@"', 'command_symbol = ","', "serial.command_symbol", "comma"),
         ('command_symbol = "@"', 'command_symbol = " "', "serial.command_symbol", "space"),
@@ -143,7 +146,7 @@ def test_hostile_numbers_are_refused_naming_file_line_and_key(tmp_path, old, new
         load_profile(f)
     err = info.value
     assert err.key == key, str(err)
-    assert why in err.why and str(f) in str(err)
+    assert why in err.why and str(f) in str(err) and len(str(err)) < 300
     assert key.split(".")[-1] in bad.splitlines()[err.line - 1]
 
 

@@ -207,6 +207,8 @@ HOSTILE_NUMBERS = st.sampled_from(
         -1,
         256,
         10**6,
+        10**400,  # TOML integers have no size limit; float() of this overflows
+        -(10**400),
     ]
 )
 NESTED = st.recursive(st.integers(), lambda inner: st.lists(inner, max_size=2), max_leaves=40)

@@ -372,3 +372,19 @@ def test_csv_has_the_grid_with_the_derived_pose():
     assert float(second["z_mm"]) == pytest.approx(z, abs=1e-3)
     assert float(second["ground_pitch_deg"]) == pytest.approx(-5)
     assert rows[2]["note"] == 'say "hi", ok' and rows[2]["status"] == "limit: too close"
+
+
+@pytest.mark.parametrize("key", ["trunk_deg", "grip_mm", "speed", "default_speed"])
+def test_a_number_with_hundreds_of_digits_is_a_bad_file_not_a_crash(key):
+    # TOML integers may be any length; float() of one overflows
+    values = {"default_speed": 240, "trunk_deg": 0, "grip_mm": 0, "speed": 240}
+    values[key] = int("1" + "0" * 400)
+    text = (
+        f'format = "tm-tui-program"\nversion = 1\ndefault_speed = {values["default_speed"]}\n'
+        f"[[waypoint]]\ntrunk_deg = {values['trunk_deg']}\nshoulder_deg = 0\nelbow_deg = 0\n"
+        f"pitch_deg = 0\nroll_deg = 0\ngrip_mm = {values['grip_mm']}\nspeed = {values['speed']}\n"
+    )
+    with pytest.raises(ProgramFileError) as info:
+        loads_program(text, PROFILE, "big.toml")
+    where = "" if key == "default_speed" else "waypoint.1."
+    assert info.value.key == f"{where}{key}" and len(str(info.value)) < 200

@@ -14,7 +14,14 @@ from pathlib import Path
 from typing import Any
 
 from tm_tui.core.errors import ProfileError
-from tm_tui.core.tomlio import check_format, key_line, parse_toml, read_toml, require
+from tm_tui.core.tomlio import (
+    check_format,
+    key_line,
+    parse_toml,
+    read_toml,
+    require,
+    show_value,
+)
 
 PROFILE_FORMAT = "tm-tui-arm-profile"
 PROFILE_VERSION = 1
@@ -201,14 +208,16 @@ def _check_range(
 ) -> None:
     """Refuse a value that is not finite or lies outside low..high (open ends excluded)."""
     u = f" {unit}" if unit else ""
-    if not math.isfinite(value):
+    if isinstance(value, float) and not math.isfinite(value):
         raise fail(key, f"must be a finite number, got {value}")
+    # a whole number may have hundreds of digits (TOML allows it): shown shortened, not as float
+    shown = show_value(value) if isinstance(value, int) else f"{value:g}"
     if (value <= low) if low_open else (value < low):
         above = "more than" if low_open else "at least"
-        raise fail(key, f"must be {above} {low:g}{u}, got {value:g}{u}")
+        raise fail(key, f"must be {above} {low:g}{u}, got {shown}{u}")
     if (value >= high) if high_open else (value > high):
         below = "less than" if high_open else "at most"
-        raise fail(key, f"must be {below} {high:g}{u}, got {value:g}{u}")
+        raise fail(key, f"must be {below} {high:g}{u}, got {shown}{u}")
 
 
 def _length(value: float, key: str, fail, *, low: float = MIN_LENGTH_MM) -> None:
@@ -273,7 +282,8 @@ def profile_from_dict(
         integer=("min", "max", "default", "fast", "medium", "slow"),
     )
     if not 0 <= speed.min <= speed.max <= 254:
-        raise fail("speed.max", f"speed range {speed.min}..{speed.max} must lie within 0..254")
+        shown = f"{show_value(speed.min)}..{show_value(speed.max)}"
+        raise fail("speed.max", f"speed range {shown} must lie within 0..254")
     for key in ("default", "fast", "medium", "slow"):
         if not speed.min <= getattr(speed, key) <= speed.max:
             raise fail(f"speed.{key}", f"must lie within {speed.min}..{speed.max}")

@@ -46,7 +46,14 @@ from typing import Any
 
 from tm_tui.core.arm import JOINT_NAMES, ArmProfile
 from tm_tui.core.errors import ProgramFileError, TmTuiError
-from tm_tui.core.tomlio import atomic_write_text, check_format, key_line, parse_toml, read_toml
+from tm_tui.core.tomlio import (
+    atomic_write_text,
+    check_format,
+    key_line,
+    parse_toml,
+    read_toml,
+    show_value,
+)
 
 PROGRAM_FORMAT = "tm-tui-program"
 PROGRAM_VERSION = 1
@@ -225,7 +232,8 @@ def speed_problem(profile: ArmProfile, speed: int, what: str = "speed") -> str |
     """Why ``speed`` is not a valid speed setting for the profile, or None."""
     lo, hi = profile.speed.min, profile.speed.max
     if not lo <= speed <= hi:
-        return f"{what} {speed} is outside the arm's range {lo}..{hi} (larger is faster)"
+        shown = show_value(speed)
+        return f"{what} {shown} is outside the arm's range {lo}..{hi} (larger is faster)"
     return None
 
 
@@ -381,7 +389,9 @@ def program_from_dict(
         value = table[key]
         if kind is float:
             if isinstance(value, bool) or not isinstance(value, int | float):
-                raise fail(dotted, f"expected a number, got {value!r}")
+                raise fail(dotted, f"expected a number, got {show_value(value)}")
+            if isinstance(value, int) and not -1e300 < value < 1e300:  # too long for a float
+                raise fail(dotted, f"expected a number of a sensible size, got {show_value(value)}")
             if not math.isfinite(value):
                 raise fail(dotted, f"expected a finite number, got {value!r}")
             return float(value)

@@ -155,12 +155,12 @@ def _odd_data(data: Any) -> str | None:
         if isinstance(value, dict):
             for key, item in value.items():
                 if _has_surrogate(key):
-                    return f"the key {_show(key)} holds an escape that is not a character"
+                    return f"the key {show_value(key)} holds an escape that is not a character"
                 stack.append((item, depth + 1))
         elif isinstance(value, list):
             stack.extend((item, depth + 1) for item in value)
         elif isinstance(value, str) and _has_surrogate(value):
-            return f"the text {_show(value)} holds an escape that is not a character"
+            return f"the text {show_value(value)} holds an escape that is not a character"
     return None
 
 
@@ -179,7 +179,7 @@ _SHORT.maxlevel = 2
 _SHORT.maxlist = _SHORT.maxdict = 4
 
 
-def _show(value: object) -> str:
+def show_value(value: object) -> str:
     """A value for an error message: short, and safe on hostile data (deep, huge, surrogates)."""
     return _SHORT.repr(value).encode("ascii", "backslashreplace").decode("ascii")
 
@@ -245,11 +245,15 @@ def require(
     value = data[key]
     kinds = kind if isinstance(kind, tuple) else (kind,)
     if float in kinds and isinstance(value, int) and not isinstance(value, bool):
-        return float(value)
+        try:
+            return float(value)
+        except OverflowError:  # TOML integers may have thousands of digits
+            why = f"expected a number of a sensible size, got {show_value(value)}"
+            raise fail(dotted, why) from None
     if isinstance(value, bool) and bool not in kinds:
-        raise fail(dotted, f"expected {_kind_name(kinds)}, got {_show(value)}")
+        raise fail(dotted, f"expected {_kind_name(kinds)}, got {show_value(value)}")
     if not isinstance(value, kinds):
-        raise fail(dotted, f"expected {_kind_name(kinds)}, got {_show(value)}")
+        raise fail(dotted, f"expected {_kind_name(kinds)}, got {show_value(value)}")
     return value
 
 
@@ -271,10 +275,10 @@ def check_format(
     """Check the ``format`` and ``version`` keys; returns the version."""
     fmt = data.get("format")
     if fmt != expected:
-        raise fail("format", f'expected format = "{expected}", got {_show(fmt)}')
+        raise fail("format", f'expected format = "{expected}", got {show_value(fmt)}')
     version = data.get("version")
     if not isinstance(version, int) or isinstance(version, bool) or version < 1:
-        raise fail("version", f"expected a whole number >= 1, got {_show(version)}")
+        raise fail("version", f"expected a whole number >= 1, got {show_value(version)}")
     if version > max_version:
         raise fail(
             "version",
