@@ -61,6 +61,10 @@ def hostile(tmp_path: Path, kind: str) -> tuple[Path, str]:
     if kind == "binary":
         p.write_bytes(b'format = "tm-tui-program"\nname = "\xff\xfe"\n')
         return p, "not UTF-8"
+    if kind == "huge":  # sparse: 17 MB of nothing, bigger than any file tm-tui keeps
+        with open(p, "wb") as f:
+            f.truncate(17 * 1024 * 1024)
+        return p, "too big"
     if kind == "link-to-fifo":
         fifo = tmp_path / "pipe"
         os.mkfifo(fifo)
@@ -69,7 +73,18 @@ def hostile(tmp_path: Path, kind: str) -> tuple[Path, str]:
     raise AssertionError(kind)
 
 
-KINDS = ["fifo", "zero", "urandom", "folder", "loop", "missing", "deep", "binary", "link-to-fifo"]
+KINDS = [
+    "fifo",
+    "zero",
+    "urandom",
+    "folder",
+    "loop",
+    "missing",
+    "deep",
+    "binary",
+    "huge",
+    "link-to-fifo",
+]
 
 
 def assert_refused(proc: subprocess.CompletedProcess, path: Path, why: str) -> None:
