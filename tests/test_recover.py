@@ -11,7 +11,7 @@ from pathlib import Path
 
 import pytest
 
-from tests.cli_helpers import ROOT, tm
+from tests.cli_helpers import ROOT, error_line, tm
 from tm_tui.core.arm import default_profile
 from tm_tui.core.journal import Journal
 from tm_tui.core.program import ProgramEditor, Waypoint, load_program
@@ -38,11 +38,8 @@ def still_recoverable(path: Path, env) -> bool:
 
 
 def refused(proc: subprocess.CompletedProcess, *words: str) -> None:
-    assert proc.returncode == 2
-    assert "Traceback" not in proc.stderr
-    # one error line (after the command's usage line, for a bad argument) with the words
-    errors = [ln for ln in proc.stderr.splitlines() if ln.startswith("tm-tui")]
-    assert len(errors) == 1 and all(w in errors[0] for w in words), proc.stderr
+    line = error_line(proc)
+    assert all(w in line for w in words), proc.stderr
 
 
 def test_an_empty_to_is_refused_and_the_original_is_not_written(crashed):

@@ -11,12 +11,13 @@ import argparse
 import math
 from collections.abc import Callable
 
+from tm_tui.core.baud import PROFILE_BAUD_RANGE
+
 # A joint value, coordinate or length beyond this is a typo, not a pose (1 km, 2,800 turns); it
 # keeps a stray 1e300 from reaching the maths, where it turns into nan or a ZeroDivisionError.
 LARGEST_NUMBER = 1e6
 # The fastest serial line any adapter speaks; the rates an arm really takes are checked against
 # its profile once that is loaded (tm_tui.core.baud).
-LARGEST_BAUD = 4_000_000
 
 
 def _number(text: str) -> float:
@@ -106,9 +107,9 @@ def baud(text: str) -> int:
         raise argparse.ArgumentTypeError(
             f"a baud rate is a whole number such as 9600, got {text!r}"
         ) from None
-    if not 0 < value <= LARGEST_BAUD:
+    if not PROFILE_BAUD_RANGE[0] <= value <= PROFILE_BAUD_RANGE[1]:
         raise argparse.ArgumentTypeError(
-            f"a baud rate is a whole number above 0 such as 9600 (a TeachMover: 110 to 9600), "
-            f"got {text}"
+            "a baud rate is a whole number from 50 to 4000000 such as 9600 "
+            f"(a TeachMover: 110 to 9600), got {text}"
         )
     return value

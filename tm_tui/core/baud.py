@@ -8,6 +8,8 @@ default). A lab whose arm (or adapter) was set up at another rate says so in the
 from __future__ import annotations
 
 TEACHMOVER_BAUD_RATES = (110, 300, 600, 1200, 2400, 4800, 9600)
+# what a profile's serial.baud may name: any rate a serial port or adapter can be set to
+PROFILE_BAUD_RANGE = (50, 4_000_000)
 
 
 def baud_rates(profile_baud: int | None = None) -> tuple[int, ...]:
