@@ -85,6 +85,17 @@ async def test_first_save_of_an_untitled_program_replaces_the_default_name(tmp_p
         assert load_program(tmp_path / "pick.toml", app.session.profile) == app.session.program
 
 
+async def test_a_program_name_typed_without_suffix_is_saved_as_toml(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    app = TmTuiApp(connect=False)
+    async with app.run_test(size=(80, 24)) as pilot:
+        await waypoints(pilot, app)
+        await pilot.press("a", "ctrl+s", *"pick", "enter")
+        assert not isinstance(app.screen, PathScreen)
+        assert load_program(tmp_path / "pick.toml", app.session.profile) == app.session.program
+        assert not app.session.unsaved_changes() and not (tmp_path / "pick").exists()
+
+
 async def test_dh_export_replaces_the_default_file_name(tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
     app = TmTuiApp(connect=False)

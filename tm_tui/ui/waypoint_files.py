@@ -129,7 +129,7 @@ class ProgramFiles:
                 "Save the program as",
                 value=start,
                 check=self._save_check,
-                hint="a .toml program, or .csv for the grid",
+                hint="a .toml program (.toml is added if left out), or .csv for the grid",
                 suffixes=(".toml", ".csv"),
             ),
             saved,
@@ -139,6 +139,8 @@ class ProgramFiles:
         """Save to ``path`` (None), or say why not; nothing is written then."""
         if path.is_dir():
             return f"{path} is a folder: type a file name"
+        if not path.suffix:  # `pick` is pick.toml, as the D-H save does it
+            path = path.with_name(path.name.rstrip(".") + ".toml")
         if path.suffix not in (".toml", ".csv"):
             return "end the name with .toml (a program) or .csv (the grid as a table)"
         if not path.parent.is_dir():
