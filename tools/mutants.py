@@ -26,6 +26,7 @@ class Mutant:
 SAFETY = "tm_tui/core/safety.py"
 STEPS = "tm_tui/core/steps.py"
 COMMANDS = "tm_tui/protocol/commands.py"
+ARM = "tm_tui/core/arm.py"
 DECODE = "tm_tui/protocol/decode.py"
 LINK = "tm_tui/protocol/link.py"
 OPS = "tm_tui/protocol/operations.py"
@@ -38,8 +39,9 @@ CONSOLE = "tm_tui/ui/console_commands.py"
 T_SAFETY = ("tests/core/test_safety.py", "tests/core/test_safety_path.py")
 T_STEPS = ("tests/core/test_steps.py", "tests/core/test_safety_path.py")
 T_PROTOCOL = ("tests/protocol",)  # the decoder's tests parse lines too; the link's run ops
-T_JOURNAL = ("tests/core/test_journal.py",)
+T_JOURNAL = ("tests/core/test_journal.py", "tests/core/test_dh_journal.py")
 T_TOMLIO = (
+    "tests/core/test_atomic_save.py",
     "tests/core/test_program.py",
     "tests/core/test_dhfile.py",
     "tests/core/test_arm_profile.py",
@@ -202,8 +204,8 @@ MUTANTS: list[Mutant] = [
        '_INT_TOKEN = re.compile(r"[+-]?[0-9]+")',
        '_INT_TOKEN = re.compile(r"[+-]?[0-9.]+")',
        T_PROTOCOL, "a typed decimal is not refused as a decimal"),
-    _M("cmd-digit-symbol", COMMANDS,
-       "        or symbol.isdigit()\n",
+    _M("cmd-digit-symbol", ARM,
+       "        and not symbol.isdigit()\n",
        "",
        T_PROTOCOL, "a digit is accepted as a command symbol"),
     _M("cmd-step-arity", COMMANDS,
@@ -362,7 +364,7 @@ MUTANTS: list[Mutant] = [
        "elif self._records >= COMPACT_AFTER * 1000:",
        T_JOURNAL, "a journal grows without bound"),
     _M("journal-base-changed", JOURNAL,
-       "base_changed=current != base,",
+       "base_changed=program_path is not None and current != base,",
        "base_changed=False,",
        T_JOURNAL, "recovery does not say the file changed on disk since"),
     _M("journal-already-saved", JOURNAL,
@@ -374,8 +376,9 @@ MUTANTS: list[Mutant] = [
        "        if not _lock(fd):\n            pass",
        T_JOURNAL, "a running session's journal is taken for a crashed one"),
     _M("journal-first-record", JOURNAL,
-       'elif header is not None and isinstance(obj.get("program"), str):',
-       'elif header is not None and isinstance(obj.get("program"), str) and last is None:',
+       'elif header is not None and isinstance(obj.get("text", obj.get("program")), str):',
+       'elif header is not None and isinstance(obj.get("text", obj.get("program")), str)'
+       " and last is None:",
        T_JOURNAL, "recovery gives the first edit, not the last"),
     _M("journal-saved-keeps", JOURNAL,
        "        self._remove()\n        if program_path is not None:",
@@ -387,13 +390,33 @@ MUTANTS: list[Mutant] = [
        T_JOURNAL, "recovering without a new journal deletes the old one"),
     # --- core/tomlio.py ---------------------------------------------------------------------
     _M("toml-no-fsync", TOMLIO,
-       "            fh.flush()\n            os.fsync(fh.fileno())\n",
-       "            fh.flush()\n",
+       "            view = view[os.write(fd, view) :]\n        os.fsync(fd)\n",
+       "            view = view[os.write(fd, view) :]\n",
        T_TOMLIO, "a save is renamed into place before it is on disk"),
     _M("toml-mode", TOMLIO,
-       "os.chmod(tmp, path.stat().st_mode & 0o777)",
-       "os.chmod(tmp, 0o644)",
+       "mode = path.stat().st_mode & 0o777",
+       "mode = 0o644",
        T_TOMLIO, "a save turns a 0600 file into 0644"),
+    _M("toml-stale-unchecked", TOMLIO,
+       "    elif not expect.same_content(current):\n",
+       "    elif False:\n",
+       T_TOMLIO + T_JOURNAL, "a save overwrites a file another session changed since"),
+    _M("toml-stale-new-file", TOMLIO,
+       "        if current is not None:\n"
+       "            raise StaleFileError(Path(path), None, current)\n",
+       "        pass\n",
+       T_TOMLIO + T_JOURNAL, "a save meant for a new file replaces one created meanwhile"),
+    _M("toml-live-temp-removed", TOMLIO,
+       "            os.close(fd)  # a live save is writing it\n            continue\n",
+       "            pass\n",
+       T_TOMLIO, "the next save deletes the temporary file of a save still writing it"),
+    _M("toml-reads-a-fifo", TOMLIO,
+       "        if not stat.S_ISREG(before.st_mode):\n"
+       "            raise error(path, _not_a_file(before.st_mode))\n",
+       "",
+       T_TOMLIO, "a FIFO or a device is opened as a file (reading can block or never end)",
+       equivalent="the check on the open file refuses the same files; the one before opening "
+       "only spares a device the open itself (a serial port's DTR), which no test here sees"),
     _M("toml-temp-left", TOMLIO,
        "        try:\n            os.unlink(tmp)\n"
        "        except FileNotFoundError:\n            pass\n",
