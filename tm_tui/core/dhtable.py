@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import math
 import re
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Hashable, Sequence
 from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
@@ -26,6 +26,7 @@ from tm_tui.core.dh import CONVENTIONS, PRISMATIC, REVOLUTE, DHChain, DHLink
 from tm_tui.core.dhexport import ElementaryStep, elementary_steps, num
 from tm_tui.core.dhfile import MAX_LINKS, dumps_dh, load_dh
 from tm_tui.core.errors import TmTuiError
+from tm_tui.core.history import Step, UndoStack
 from tm_tui.core.tomlio import UNCHECKED, FileStamp, atomic_write_text, same_file
 
 BUILD = "build"
@@ -146,12 +147,8 @@ class _State:
     name: str
 
 
-@dataclass(frozen=True)
-class DHChange:
-    """What a listener hears about one change of the table (its ``label`` names it)."""
-
-    label: str
-
+DHChange = Step[_State]
+"""One undoable change of the table (its ``label`` names it): what a listener hears."""
 
 DHListener = Callable[[str, "DHChange | None", "DHTable"], None]
 """Called with the kind of event ("edit", "undo", "redo", "saved"), the change (None for
@@ -199,8 +196,7 @@ class DHTable:
         self.active = 0
         self.revision = 0
         self._removed: list[tuple[DHRow, float]] = []  # frames cut by a smaller count
-        self._undo: list[tuple[_State, object]] = []
-        self._redo: list[_State] = []
+        self._history: UndoStack[DHChange] = UndoStack(UNDO_DEPTH)
         self._cache: tuple[int, DHChain, np.ndarray] | None = None
         self.path: Path | None = None
         # the file as last read or written (UNCHECKED: not known, a save does not check)
@@ -400,32 +396,32 @@ class DHTable:
 
     @property
     def can_undo(self) -> bool:
-        return bool(self._undo)
+        return self._history.can_undo
 
     @property
     def can_redo(self) -> bool:
-        return bool(self._redo)
+        return self._history.can_redo
 
     def undo(self) -> str:
-        if not self._undo:
+        step = self._history.next_undo
+        if step is None:
             raise DHEditError("nothing to undo")
-        self._check_unlocked(self._undo[-1][0], "undo")
-        state, _ = self._undo.pop()
-        self._redo.append(self._state())
-        self._restore(state)
+        self._check_unlocked(step.before, "undo")
+        self._history.undo()
+        self._restore(step.before)
         self._removed = []  # the stash would duplicate frames the undo brought back
-        self._emit("undo", DHChange(_EDIT))
+        self._emit("undo", step)
         return "undone"
 
     def redo(self) -> str:
-        if not self._redo:
+        step = self._history.next_redo
+        if step is None:
             raise DHEditError("nothing to redo")
-        self._check_unlocked(self._redo[-1], "redo")
-        state = self._redo.pop()
-        self._undo.append((self._state(), None))
-        self._restore(state)
+        self._check_unlocked(step.after, "redo")
+        self._history.redo()
+        self._restore(step.after)
         self._removed = []
-        self._emit("redo", DHChange(_EDIT))
+        self._emit("redo", step)
         return "redone"
 
     def _check_unlocked(self, state: _State, what: str) -> None:
@@ -456,13 +452,10 @@ class DHTable:
         q: Sequence[float] | None = None,
         convention: str | None = None,
         name: str | None = None,
-        coalesce: object = None,
+        coalesce: Hashable | None = None,
     ) -> None:
         """Apply a validated change as one undo step (repeated nudges of one cell are one)."""
-        if not (coalesce is not None and self._undo and self._undo[-1][1] == coalesce):
-            self._undo.append((self._state(), coalesce))
-            del self._undo[:-UNDO_DEPTH]
-        self._redo.clear()
+        before = self._state()
         if rows is not None:
             self._rows = tuple(rows)
         if q is not None:
@@ -473,7 +466,8 @@ class DHTable:
             self._name = name
         self.active = min(self.active, self.n - 1)
         self.revision += 1
-        self._emit("edit", DHChange(_EDIT))
+        step = self._history.push(Step(_EDIT, before, self._state()), group=coalesce)
+        self._emit("edit", step)
 
     # --- selection and modes ------------------------------------------------------------------
 
@@ -581,7 +575,7 @@ class DHTable:
             raise DHEditError(f"{LABELS[column]} is not a number")
         return self._apply_value(i, column, value, None)
 
-    def _apply_value(self, i: int, column: str, value: float, coalesce: object) -> str:
+    def _apply_value(self, i: int, column: str, value: float, coalesce: Hashable | None) -> str:
         value = _clean(float(value))
         r = self._rows[i]
         what = f"{LABELS[column]} of frame {i + 1}"

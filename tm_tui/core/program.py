@@ -46,6 +46,7 @@ from typing import Any
 
 from tm_tui.core.arm import JOINT_NAMES, ArmProfile
 from tm_tui.core.errors import ProgramFileError, TmTuiError
+from tm_tui.core.history import Step, UndoStack
 from tm_tui.core.tomlio import (
     UNCHECKED,
     FileStamp,
@@ -564,12 +565,9 @@ def program_csv(program: Program, arm, statuses: Sequence[str] | None = None) ->
 
 
 @dataclass(frozen=True)
-class Change:
+class Change(Step[Program]):
     """One edit: the program before and after, and the rows to select after doing/undoing it."""
 
-    label: str
-    before: Program
-    after: Program
     row: int | None = None  # 0-based row to select once applied (or redone)
     undo_row: int | None = None  # 0-based row to select once undone
 
@@ -592,8 +590,7 @@ class ProgramEditor:
     profile: ArmProfile
     path: Path | None = None
     max_undo: int = 1000
-    _undo: list[Change] = field(default_factory=list, repr=False)
-    _redo: list[Change] = field(default_factory=list, repr=False)
+    _history: UndoStack[Change] = field(init=False, repr=False)
     _saved: Program | None = field(default=None, repr=False)
     _listeners: list[Listener] = field(default_factory=list, repr=False)
     # the file as this editor last read or wrote it (UNCHECKED: not known, saves do not check)
@@ -601,6 +598,7 @@ class ProgramEditor:
 
     def __post_init__(self) -> None:
         validate_program(self.profile, self.program)
+        self._history = UndoStack(self.max_undo)
         if self.path is not None:
             self.path = Path(self.path)
         if self._saved is None and self.path is not None:
@@ -644,19 +642,19 @@ class ProgramEditor:
 
     @property
     def can_undo(self) -> bool:
-        return bool(self._undo)
+        return self._history.can_undo
 
     @property
     def can_redo(self) -> bool:
-        return bool(self._redo)
+        return self._history.can_redo
 
     @property
     def undo_label(self) -> str | None:
-        return self._undo[-1].label if self._undo else None
+        return self._history.undo_label
 
     @property
     def redo_label(self) -> str | None:
-        return self._redo[-1].label if self._redo else None
+        return self._history.redo_label
 
     def __len__(self) -> int:
         return len(self.program.waypoints)
@@ -670,30 +668,23 @@ class ProgramEditor:
         if after == self.program:
             return None
         validate_program(self.profile, after)
-        change = Change(label, self.program, after, row, undo_row)
+        change = self._history.push(Change(label, self.program, after, row, undo_row))
         self.program = after
-        self._undo.append(change)
-        del self._undo[: -self.max_undo]
-        self._redo.clear()
         self._emit("edit", change)
         return change
 
     def undo(self) -> Change | None:
-        if not self._undo:
-            return None
-        change = self._undo.pop()
-        self.program = change.before
-        self._redo.append(change)
-        self._emit("undo", change)
+        change = self._history.undo()
+        if change is not None:
+            self.program = change.before
+            self._emit("undo", change)
         return change
 
     def redo(self) -> Change | None:
-        if not self._redo:
-            return None
-        change = self._redo.pop()
-        self.program = change.after
-        self._undo.append(change)
-        self._emit("redo", change)
+        change = self._history.redo()
+        if change is not None:
+            self.program = change.after
+            self._emit("redo", change)
         return change
 
     def mark_saved(self, path: Path | str | None = None) -> None:
