@@ -299,6 +299,48 @@ def _model(profile: ArmProfile) -> _Model:
     return m
 
 
+# --- the chain at a pose, once for every consumer -------------------------------------------
+
+
+def _chain(m: _Model, q2, q3, q4, q5, g, cos, sin) -> tuple:
+    """Where the arm's parts are in its plane at a pose (r out from the trunk axis, z up).
+
+    One description for all three consumers: the check of one pose (floats, ``cos`` and ``sin``
+    from ``math``: several times faster than numpy for one pose), the check of many poses at
+    once (arrays, from ``numpy``) and the capsules the views draw. Returns the elbow (er, ez),
+    wrist (wr, wz) and knuckle (kr, kz) points, the fingers' centre line from (fr0, fz0) to
+    (fr1, fz1) along the hand's axis, and the right finger's offset from that line: (o_r, o_z)
+    in the plane and ``side`` across it (the left finger's offsets are the negatives). Angles
+    in radians, grip in mm; the trunk does not matter (see the module doc).
+    """
+    a = q2 + q3
+    er = m.La * cos(q2)
+    ez = m.H + m.La * sin(q2)
+    wr = er + m.Lb * cos(a)
+    wz = ez + m.Lb * sin(a)
+    a = a + q4
+    c234, s234 = cos(a), sin(a)
+    h = 0.5 * g + m.rf  # finger centre line to the hand's axis
+    # The right finger is offset by +h along the tool's y axis: in the arm's plane that is
+    # (h s5 s234, -h s5 c234), sideways -h c5.
+    hs5 = h * sin(q5)
+    return (
+        er,
+        ez,
+        wr,
+        wz,
+        wr + m.Lw * c234,
+        wz + m.Lw * s234,
+        wr + m.f0 * c234,
+        wz + m.f0 * s234,
+        wr + m.f1 * c234,
+        wz + m.f1 * s234,
+        hs5 * s234,
+        -hs5 * c234,
+        -h * cos(q5),
+    )
+
+
 # --- scalar geometry (one pose: pure float math is several times faster than numpy) ----------
 
 
@@ -387,31 +429,13 @@ def _seg_seg2(
 def _clearances(m: _Model, q2: float, q3: float, q4: float, q5: float, g: float) -> list[float]:
     """Clearance (mm, negative = depth of a collision) of each pair in PAIRS at one pose.
 
-    Joint angles in radians; the trunk does not matter (see the module doc).
+    Joint angles in radians, grip in mm.
     """
-    a = q2 + q3
-    c2, s2 = math.cos(q2), math.sin(q2)
-    c23, s23 = math.cos(a), math.sin(a)
-    a += q4
-    c234, s234 = math.cos(a), math.sin(a)
-    c5, s5 = math.cos(q5), math.sin(q5)
+    er, ez, wr, wz, kr, kz, fr0, fz0, fr1, fz1, o_r, o_z, side = _chain(
+        m, q2, q3, q4, q5, g, math.cos, math.sin
+    )
     H = m.H
-    er = m.La * c2
-    ez = H + m.La * s2
-    wr = er + m.Lb * c23
-    wz = ez + m.Lb * s23
-    kr = wr + m.Lw * c234
-    kz = wz + m.Lw * s234
-    fr0 = wr + m.f0 * c234
-    fz0 = wz + m.f0 * s234
-    fr1 = wr + m.f1 * c234
-    fz1 = wz + m.f1 * s234
-    h = 0.5 * g + m.rf  # finger centre line to the hand's axis
-    # The right finger is offset by +h along the tool's y axis, the left by -h: in the arm's
-    # plane that is +-(h s5 s234, -h s5 c234), sideways -+h c5.
-    o_r = h * s5 * s234
-    o_z = -h * s5 * c234
-    y2 = (h * c5) ** 2
+    y2 = side * side
     lr0, lz0, lr1, lz1 = fr0 - o_r, fz0 - o_z, fr1 - o_r, fz1 - o_z
     rr0, rz0, rr1, rz1 = fr0 + o_r, fz0 + o_z, fr1 + o_r, fz1 + o_z
     floor = m.floor
@@ -497,27 +521,11 @@ def _seg_seg2_np(p1x, p1z, q1x, q1z, p2x, p2z, q2x, q2z) -> np.ndarray:
 
 def _clearances_np(m: _Model, q2, q3, q4, q5, g) -> np.ndarray:
     """(len(PAIRS), N) clearances for N poses (radians, grip mm): ``_clearances`` vectorised."""
-    a = q2 + q3
-    c2, s2 = np.cos(q2), np.sin(q2)
-    c23, s23 = np.cos(a), np.sin(a)
-    a = a + q4
-    c234, s234 = np.cos(a), np.sin(a)
-    c5, s5 = np.cos(q5), np.sin(q5)
+    er, ez, wr, wz, kr, kz, fr0, fz0, fr1, fz1, o_r, o_z, side = _chain(
+        m, q2, q3, q4, q5, g, np.cos, np.sin
+    )
     H = m.H
-    er = m.La * c2
-    ez = H + m.La * s2
-    wr = er + m.Lb * c23
-    wz = ez + m.Lb * s23
-    kr = wr + m.Lw * c234
-    kz = wz + m.Lw * s234
-    fr0 = wr + m.f0 * c234
-    fz0 = wz + m.f0 * s234
-    fr1 = wr + m.f1 * c234
-    fz1 = wz + m.f1 * s234
-    h = 0.5 * g + m.rf
-    o_r = h * s5 * s234
-    o_z = -h * s5 * c234
-    y2 = (h * c5) ** 2
+    y2 = side * side
     n = q2.shape[0]
     D = np.empty((N_PAIRS, n))
     floor = m.floor
@@ -602,27 +610,22 @@ def collision_capsules(
     m = _model(profile)
     q1, q2, q3, q4, q5 = (math.radians(float(v)) for v in q_deg)
     c1, s1 = math.cos(q1), math.sin(q1)
-    a, b, c5, s5 = q2 + q3, q2 + q3 + q4, math.cos(q5), math.sin(q5)
-    e = (m.La * math.cos(q2), m.H + m.La * math.sin(q2))
-    w = (e[0] + m.Lb * math.cos(a), e[1] + m.Lb * math.sin(a))
-    ax = (math.cos(b), math.sin(b))
-    h = 0.5 * float(grip_mm) + m.rf
-    off = (h * s5 * ax[1], -h * s5 * ax[0])  # right finger's in-plane offset
+    er, ez, wr, wz, kr, kz, fr0, fz0, fr1, fz1, o_r, o_z, side = _chain(
+        m, q2, q3, q4, q5, float(grip_mm), math.cos, math.sin
+    )
 
     def world(r: float, z: float, y: float = 0.0) -> tuple[float, float, float]:
         return (r * c1 - y * s1, r * s1 + y * c1, z)
 
-    def along(d: float, sign: float = 0.0) -> tuple[float, float, float]:
-        return world(
-            w[0] + d * ax[0] + sign * off[0], w[1] + d * ax[1] + sign * off[1], -sign * h * c5
-        )
+    def finger(r: float, z: float, sign: float) -> tuple[float, float, float]:
+        return world(r + sign * o_r, z + sign * o_z, sign * side)
 
     return [
-        Capsule(UPPER_ARM, world(0.0, m.H), world(*e), m.r_ua),
-        Capsule(FOREARM, world(*e), world(*w), m.r_fa),
-        Capsule(WRIST, world(*w), along(m.Lw), m.r_w),
-        Capsule(LEFT_FINGER, along(m.f0, -1.0), along(m.f1, -1.0), m.rf),
-        Capsule(RIGHT_FINGER, along(m.f0, 1.0), along(m.f1, 1.0), m.rf),
+        Capsule(UPPER_ARM, world(0.0, m.H), world(er, ez), m.r_ua),
+        Capsule(FOREARM, world(er, ez), world(wr, wz), m.r_fa),
+        Capsule(WRIST, world(wr, wz), world(kr, kz), m.r_w),
+        Capsule(LEFT_FINGER, finger(fr0, fz0, -1.0), finger(fr1, fz1, -1.0), m.rf),
+        Capsule(RIGHT_FINGER, finger(fr0, fz0, 1.0), finger(fr1, fz1, 1.0), m.rf),
     ]
 
 
