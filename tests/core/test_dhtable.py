@@ -51,6 +51,7 @@ def test_rebuilding_the_teachmover_from_an_empty_table():
         ("joint", "ball", r"revolute \(R\) or prismatic \(P\)"),
         ("q_min", "200", "must not be above the upper limit"),
         ("name", "two\nlines", "one line"),
+        ("name", "tab\there", "without control characters"),  # its file could not hold it
     ],
 )
 def test_invalid_input_is_refused_and_changes_nothing(column, text, why):

@@ -17,9 +17,10 @@ from tm_tui.core.baud import PROFILE_BAUD_RANGE
 from tm_tui.core.errors import ProfileError
 from tm_tui.core.tomlio import (
     check_format,
-    key_line,
+    key_error,
     parse_toml,
     read_toml,
+    reject_unknown,
     require,
     show_value,
 )
@@ -147,21 +148,20 @@ class ArmProfile:
 # --- loading -----------------------------------------------------------------------------------
 
 
-def _section(cls, data: dict[str, Any], where: str, fail, *, integer=()) -> Any:
-    """Build a dataclass from a TOML table, every field optional with its default."""
+def _section(cls, data: dict[str, Any], where: str, fail, *, integer=(), checks=None) -> Any:
+    """Build a dataclass from a TOML table, every field optional with its default; ``checks``
+    maps a field to a rule of its own (``require``'s ``check``)."""
     if not isinstance(data, dict):
         raise fail(where, "expected a table")
-    known = {f.name for f in fields(cls)}
-    for key in data:
-        if key not in known:
-            raise fail(
-                f"{where}.{key}", f"unknown key (expected one of: {', '.join(sorted(known))})"
-            )
+    reject_unknown(data, sorted(f.name for f in fields(cls)), where=where, fail=fail)
     values = {}
     for f in fields(cls):
         default = getattr(cls(), f.name)
         kind = int if f.name in integer else (str if isinstance(default, str) else float)
-        values[f.name] = require(data, f.name, kind, where=where, fail=fail, default=default)
+        check = (checks or {}).get(f.name)
+        values[f.name] = require(
+            data, f.name, kind, where=where, fail=fail, default=default, check=check
+        )
     return cls(**values)
 
 
@@ -178,6 +178,15 @@ PROGRAM_STEPS = (1, 255)  # the @QWRITE step number is one byte
 # The longest move the joint ranges allow (every joint end to end) must be checkable in well
 # under a second; a profile whose path step would need more samples than this is refused.
 MAX_MOVE_SAMPLES = 250_000
+
+
+def _command_symbol_problem(symbol: str) -> str | None:
+    if is_command_symbol(symbol):
+        return None
+    return (
+        "must be a single printable character other than a digit, a comma, a minus or a "
+        f"space (like @ or A), got {symbol!r}"
+    )
 
 
 def is_command_symbol(symbol: object) -> bool:
@@ -229,14 +238,26 @@ def _length(value: float, key: str, fail, *, low: float = MIN_LENGTH_MM) -> None
     _check_range(value, key, fail, low, MAX_LENGTH_MM, high_open=True, unit="mm")
 
 
+_TOP_KEYS = (
+    "format",
+    "version",
+    "name",
+    "geometry",
+    "joints",
+    "grip",
+    "speed",
+    "serial",
+    "memory",
+    "collision",
+)
+
+
 def profile_from_dict(
     data: dict[str, Any], text: str = "", path: object = "<profile>"
 ) -> ArmProfile:
     """Validate a parsed profile; errors name the key, its line in ``text`` and why."""
 
-    def fail(key: str, why: str) -> ProfileError:
-        return ProfileError(path, why, key=key, line=key_line(text, key))
-
+    fail = key_error(ProfileError, path, text)
     check_format(data, PROFILE_FORMAT, PROFILE_VERSION, fail)
     name = require(data, "name", str, where="", fail=fail, default="arm")
     geometry = _section(Geometry, data.get("geometry", {}), "geometry", fail)
@@ -252,11 +273,7 @@ def profile_from_dict(
         where = f"joints.{jname}"
         if not isinstance(jd, dict):
             raise fail(where, "missing")
-        for key in jd:
-            if key not in ("min_deg", "max_deg", "steps_per_deg"):
-                raise fail(
-                    f"{where}.{key}", "unknown key (expected min_deg, max_deg, steps_per_deg)"
-                )
+        reject_unknown(jd, ("min_deg", "max_deg", "steps_per_deg"), where=where, fail=fail)
         lo = require(jd, "min_deg", float, where=where, fail=fail)
         hi = require(jd, "max_deg", float, where=where, fail=fail)
         spd = require(jd, "steps_per_deg", float, where=where, fail=fail)
@@ -294,13 +311,14 @@ def profile_from_dict(
             raise fail(f"speed.{key}", f"must lie within {speed.min}..{speed.max}")
     _check_range(speed.tick_us, "speed.tick_us", fail, *TICK_US, unit="us")
 
-    serial = _section(SerialSettings, data.get("serial", {}), "serial", fail, integer=("baud",))
-    if not is_command_symbol(serial.command_symbol):
-        raise fail(
-            "serial.command_symbol",
-            "must be a single printable character other than a digit, a comma, a minus or a "
-            f"space (like @ or A), got {serial.command_symbol!r}",
-        )
+    serial = _section(
+        SerialSettings,
+        data.get("serial", {}),
+        "serial",
+        fail,
+        integer=("baud",),
+        checks={"command_symbol": _command_symbol_problem},
+    )
     # 110..9600 is the arm's switch (core/baud.py); a profile may name another rate for an
     # arm or adapter set up differently, so only a rate no port can run at is refused here
     _check_range(serial.baud, "serial.baud", fail, *PROFILE_BAUD_RANGE)
@@ -308,30 +326,14 @@ def profile_from_dict(
     memory = data.get("memory", {})
     if not isinstance(memory, dict):
         raise fail("memory", "expected a table")
-    for key in memory:
-        if key != "program_steps":
-            raise fail(f"memory.{key}", "unknown key (expected program_steps)")
+    reject_unknown(memory, ("program_steps",), where="memory", fail=fail)
     steps = require(memory, "program_steps", int, where="memory", fail=fail, default=53)
     _check_range(steps, "memory.program_steps", fail, *PROGRAM_STEPS)
 
     collision = _section(CollisionModel, data.get("collision", {}), "collision", fail)
     _check_collision(collision, geometry, fail)
 
-    known = {
-        "format",
-        "version",
-        "name",
-        "geometry",
-        "joints",
-        "grip",
-        "speed",
-        "serial",
-        "memory",
-        "collision",
-    }
-    for key in data:
-        if key not in known:
-            raise fail(key, "unknown key")
+    reject_unknown(data, _TOP_KEYS, where="", fail=fail)
     profile = ArmProfile(
         name, geometry, tuple(joints), grip, speed, serial, steps, collision, source=str(path)
     )

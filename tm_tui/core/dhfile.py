@@ -31,16 +31,18 @@ from tm_tui.core.tomlio import (
     atomic_write_text,
     check_format,
     dumps_toml,
-    key_line,
+    key_error,
     parse_toml,
     read_toml,
+    reject_unknown,
     require,
+    require_tables,
 )
 
 DH_FORMAT = "tm-tui-dh"
 DH_VERSION = 1
 MAX_LINKS = 32
-_LINK_KEYS = {
+_LINK_KEYS = (
     "name",
     "joint",
     "d_mm",
@@ -53,7 +55,7 @@ _LINK_KEYS = {
     "q_max_deg",
     "q_min_mm",
     "q_max_mm",
-}
+)
 
 
 # The bounds the table editor applies to a typed value (core/dhtable.py): they catch typos (a
@@ -70,38 +72,31 @@ def _bound(key: str) -> tuple[float, str]:
 
 
 def chain_from_dict(data: dict[str, Any], text: str = "", path: object = "<dh>") -> DHChain:
-    def fail(key: str, why: str) -> DHFileError:
-        return DHFileError(path, why, key=key, line=key_line(text, key))
-
+    fail = key_error(DHFileError, path, text)
     check_format(data, DH_FORMAT, DH_VERSION, fail)
-    for key in data:
-        if key not in {"format", "version", "name", "convention", "link"}:
-            raise fail(key, "unknown key (expected format, version, name, convention, link)")
+    reject_unknown(data, ("format", "version", "name", "convention", "link"), where="", fail=fail)
     name = require(data, "name", str, where="", fail=fail, default="")
     convention = require(data, "convention", str, where="", fail=fail, default="standard")
     if convention not in CONVENTIONS:
         raise fail("convention", f"expected 'standard' or 'modified', got {convention!r}")
-    rows = data.get("link")
-    if not isinstance(rows, list) or not rows:
-        raise fail("link", "missing: a D-H table needs at least one [[link]]")
-    if len(rows) > MAX_LINKS:
-        raise fail("link", f"{len(rows)} links; at most {MAX_LINKS} are supported")
+    rows = require_tables(
+        data,
+        "link",
+        noun="link",
+        need="a D-H table needs at least one [[link]]",
+        most=MAX_LINKS,
+        fail=fail,
+    )
     links = []
     for i, row in enumerate(rows, start=1):
         where = f"link.{i}"
-        if not isinstance(row, dict):
-            raise fail(where, "expected a table")
-        for key in row:
-            if key not in _LINK_KEYS:
-                raise fail(f"{where}.{key}", f"unknown key (expected one of {sorted(_LINK_KEYS)})")
+        reject_unknown(row, _LINK_KEYS, where=where, fail=fail)
         joint = require(row, "joint", str, where=where, fail=fail, default=REVOLUTE)
         if joint not in (REVOLUTE, PRISMATIC):
             raise fail(f"{where}.joint", f"expected 'revolute' or 'prismatic', got {joint!r}")
 
         def num(key: str, default: float = 0.0, _row=row, _where=where) -> float:
             value = require(_row, key, float, where=_where, fail=fail, default=default)
-            if not math.isfinite(value):
-                raise fail(f"{_where}.{key}", f"must be a finite number, got {value}")
             bound, unit = _bound(key)
             if abs(value) > bound:
                 raise fail(f"{_where}.{key}", f"must be within ±{bound:g} {unit}, got {value:g}")

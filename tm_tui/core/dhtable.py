@@ -27,7 +27,7 @@ from tm_tui.core.dhexport import ElementaryStep, elementary_steps, num
 from tm_tui.core.dhfile import MAX_LINKS, dumps_dh, load_dh
 from tm_tui.core.errors import TmTuiError
 from tm_tui.core.history import Step, UndoStack
-from tm_tui.core.tomlio import UNCHECKED, FileStamp, atomic_write_text, same_file
+from tm_tui.core.tomlio import UNCHECKED, FileStamp, atomic_write_text, same_file, text_problem
 
 BUILD = "build"
 MOVE = "move"
@@ -752,8 +752,9 @@ def _joint_word(text: str) -> str:
 
 def _clean_name(text: str, what: str) -> str:
     name = text.strip()
-    if "\n" in name or "\r" in name:
-        raise DHEditError(f"{what} must be one line")
+    why = text_problem(name, what)  # what its file may hold: a table saved must load again
+    if why:
+        raise DHEditError(why)
     if len(name) > 40:
         raise DHEditError(f"{what} is {len(name)} characters; keep it to 40")
     return name

@@ -52,11 +52,15 @@ from tm_tui.core.tomlio import (
     FileStamp,
     atomic_write_text,
     check_format,
-    key_line,
+    key_error,
     parse_toml,
     read_toml,
+    reject_unknown,
+    require,
+    require_tables,
     same_file,
     show_value,
+    text_problem,
 )
 
 PROGRAM_FORMAT = "tm-tui-program"
@@ -66,7 +70,6 @@ JOINT_KEYS = tuple(f"{name}_deg" for name in JOINT_NAMES)
 WAYPOINT_KEYS = ("note", *JOINT_KEYS, "grip_mm", "speed")
 TOP_KEYS = ("format", "version", "name", "description", "profile", "default_speed", "waypoint")
 MAX_WAYPOINTS = 9999
-MAX_TEXT = 500  # characters in a name, description or note
 DECIMALS = 4  # kept precision of angles (deg) and grip (mm): 0.001 mm at the tip
 HOME_Q_DEG = (0.0,) * len(JOINT_NAMES)
 HOME_GRIP_MM = 0.0
@@ -224,14 +227,6 @@ def waypoint_at_pose(
 # --- validation --------------------------------------------------------------------------------
 
 
-def _check_text(value: str, what: str) -> str | None:
-    if len(value) > MAX_TEXT:
-        return f"{what} is {len(value)} characters long; at most {MAX_TEXT} are kept"
-    if any(ord(c) < 32 or ord(c) == 127 for c in value):
-        return f"{what} must be one line of text without control characters"
-    return None
-
-
 def speed_problem(profile: ArmProfile, speed: int, what: str = "speed") -> str | None:
     """Why ``speed`` is not a valid speed setting for the profile, or None."""
     lo, hi = profile.speed.min, profile.speed.max
@@ -268,7 +263,7 @@ def validate_waypoint(profile: ArmProfile, waypoint: Waypoint, number: int) -> N
         why = speed_problem(profile, waypoint.speed)
         if why:
             raise WaypointError(number, "speed", why)
-    why = _check_text(waypoint.note, "the note")
+    why = text_problem(waypoint.note, "the note")
     if why:
         raise WaypointError(number, "note", why)
     if number == 1 and not waypoint.is_home:
@@ -289,7 +284,7 @@ def validate_program(profile: ArmProfile, program: Program) -> None:
     This checks values and ranges only; the safety module checks collisions and moves.
     """
     for what, text in (("the name", program.name), ("the description", program.description)):
-        why = _check_text(text, what)
+        why = text_problem(text, what)
         if why:
             raise ProgramEditError(why)
     why = speed_problem(profile, program.default_speed, "default speed")
@@ -373,43 +368,12 @@ def program_from_dict(
 ) -> Program:
     """Validate a parsed program file; errors name the file, line, waypoint and key."""
 
-    def fail(key: str, why: str) -> ProgramFileError:
-        line = key_line(text, key)
-        if line is None and key.count(".") == 2:  # a missing key: point at its [[waypoint]]
-            line = key_line(text, key.rsplit(".", 1)[0])
-        return ProgramFileError(path, why, key=key, line=line)
-
+    fail = key_error(ProgramFileError, path, text)
     check_format(data, PROGRAM_FORMAT, PROGRAM_VERSION, fail)
-    for key in data:
-        if key not in TOP_KEYS:
-            raise fail(key, f"unknown key (expected one of: {', '.join(TOP_KEYS)})")
+    reject_unknown(data, TOP_KEYS, where="", fail=fail)
 
     def get(table: dict, key: str, kind: type, where: str, default: Any = ...) -> Any:
-        dotted = f"{where}.{key}" if where else key
-        if key not in table:
-            if default is ...:
-                raise fail(dotted, "missing")
-            return default
-        value = table[key]
-        if kind is float:
-            if isinstance(value, bool) or not isinstance(value, int | float):
-                raise fail(dotted, f"expected a number, got {show_value(value)}")
-            if isinstance(value, int) and not -1e300 < value < 1e300:  # too long for a float
-                raise fail(dotted, f"expected a number of a sensible size, got {show_value(value)}")
-            if not math.isfinite(value):
-                raise fail(dotted, f"expected a finite number, got {value!r}")
-            return float(value)
-        if kind is int and (isinstance(value, bool) or not isinstance(value, int)):
-            if isinstance(value, float) and value.is_integer():
-                raise fail(dotted, f"expected a whole number, got {value!r} (write {int(value)})")
-            raise fail(dotted, f"expected a whole number, got {value!r}")
-        if kind is str and not isinstance(value, str):
-            raise fail(dotted, f"expected text in quotes, got {value!r}")
-        if kind is str:
-            why = _check_text(value, key)
-            if why:
-                raise fail(dotted, why)
-        return value
+        return require(table, key, kind, where=where, fail=fail, default=default)
 
     default_name = "untitled" if str(path).startswith("<") else Path(str(path)).stem
     name = get(data, "name", str, "", default_name)
@@ -420,26 +384,24 @@ def program_from_dict(
     if why:
         raise fail("default_speed", why)
 
-    rows = data.get("waypoint")
-    if rows is None:
-        raise fail("waypoint", "missing: a program needs at least one [[waypoint]] (1 is home)")
-    if not isinstance(rows, list) or not all(isinstance(r, dict) for r in rows):
-        raise fail("waypoint", "expected [[waypoint]] tables, one per waypoint")
-    if not rows:
-        raise fail("waypoint", "a program needs at least one [[waypoint]] (1 is home)")
-    if len(rows) > MAX_WAYPOINTS:
-        raise fail("waypoint", f"{len(rows)} waypoints; at most {MAX_WAYPOINTS} are supported")
-
+    rows = require_tables(
+        data,
+        "waypoint",
+        noun="waypoint",
+        need="a program needs at least one [[waypoint]] (1 is home)",
+        most=MAX_WAYPOINTS,
+        fail=fail,
+    )
     waypoints = []
     for number, row in enumerate(rows, start=1):
         where = f"waypoint.{number}"
-        for key in row:
-            if key not in WAYPOINT_KEYS:
-                raise fail(
-                    f"{where}.{key}",
-                    f"waypoint {number}: unknown key (expected: {', '.join(WAYPOINT_KEYS)}); "
-                    "the Cartesian pose is computed from the joints, not stored",
-                )
+        reject_unknown(
+            row,
+            WAYPOINT_KEYS,
+            where=where,
+            fail=fail,
+            hint="the Cartesian pose is computed from the joints, not stored",
+        )
         q = tuple(get(row, key, float, where) for key in JOINT_KEYS)
         grip = get(row, "grip_mm", float, where)
         speed = get(row, "speed", int, where, None)

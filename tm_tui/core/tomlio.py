@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import errno
 import hashlib
+import math
 import os
 import re
 import reprlib
@@ -15,7 +16,7 @@ import stat
 import tempfile
 import time
 import tomllib
-from collections.abc import Callable, Mapping
+from collections.abc import Callable, Iterable, Mapping
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -233,18 +234,44 @@ def key_line(text: str, dotted: str) -> int | None:
     return best
 
 
+Fail = Callable[[str, str], Exception]
+"""Builds a reader's error from a dotted key (``waypoint.3.speed``) and why it is refused."""
+
+MAX_TEXT = 500  # characters in any text value (a name, a description, a note)
+
+
+def key_error(error: type[FileFormatError], path: object, text: str) -> Fail:
+    """The ``fail`` of one file: its errors name the path, the key and the key's line. A key
+    that is not in the text (a missing one) points at the nearest table holding it (its
+    ``[[waypoint]]`` or ``[joints.elbow]`` header), when there is one."""
+
+    def fail(key: str, why: str) -> FileFormatError:
+        line = None
+        parts = key.split(".")
+        while parts and line is None:
+            line = key_line(text, ".".join(parts))
+            parts.pop()
+        return error(path, why, key=key, line=line)
+
+    return fail
+
+
 def require(
     data: Mapping[str, Any],
     key: str,
     kind: type | tuple[type, ...],
     *,
     where: str,
-    fail: Callable[[str, str], Exception],
+    fail: Fail,
     default: Any = ...,
+    check: Callable[[Any], str | None] | None = None,
 ) -> Any:
     """Fetch ``data[key]`` checking its type; ``fail(dotted_key, why)`` builds the error.
 
-    Integers are accepted where floats are expected; booleans never count as numbers.
+    Integers are accepted where floats are expected, and every number must be finite;
+    booleans never count as numbers; text is one line of at most ``MAX_TEXT`` characters.
+    ``check`` is the caller's own rule for a value of the right type (why not, or None),
+    applied before the general ones so its more specific reason wins.
     """
     dotted = f"{where}.{key}" if where else key
     if key not in data:
@@ -255,22 +282,75 @@ def require(
     kinds = kind if isinstance(kind, tuple) else (kind,)
     if float in kinds and isinstance(value, int) and not isinstance(value, bool):
         try:
-            return float(value)
+            value = float(value)
         except OverflowError:  # TOML integers may have thousands of digits
             why = f"expected a number of a sensible size, got {show_value(value)}"
             raise fail(dotted, why) from None
-    if isinstance(value, bool) and bool not in kinds:
+    elif isinstance(value, bool) and bool not in kinds:
         raise fail(dotted, f"expected {_kind_name(kinds)}, got {show_value(value)}")
-    if not isinstance(value, kinds):
-        raise fail(dotted, f"expected {_kind_name(kinds)}, got {show_value(value)}")
+    elif not isinstance(value, kinds):
+        why = f"expected {_kind_name(kinds)}, got {show_value(value)}"
+        if int in kinds and isinstance(value, float) and value.is_integer():
+            why += f" (write {int(value)})"
+        raise fail(dotted, why)
+    why = check(value) if check is not None else None
+    if why:
+        raise fail(dotted, why)
+    if isinstance(value, float) and not math.isfinite(value):
+        raise fail(dotted, f"expected a finite number, got {value!r}")
+    if isinstance(value, str):
+        why = text_problem(value, key)
+        if why:
+            raise fail(dotted, why)
     return value
+
+
+def text_problem(value: str, what: str) -> str | None:
+    """Why ``value`` cannot be a text value of a file (too long, not one line), else None."""
+    if len(value) > MAX_TEXT:
+        return f"{what} is {len(value)} characters long; at most {MAX_TEXT} are kept"
+    if any(ord(c) < 32 or ord(c) == 127 for c in value):
+        return f"{what} must be one line of text without control characters"
+    return None
+
+
+def reject_unknown(
+    table: Mapping[str, Any], known: Iterable[str], *, where: str, fail: Fail, hint: str = ""
+) -> None:
+    """Refuse the first key of ``table`` that is not ``known`` (a typo, or another format's),
+    listing the keys that are; ``hint`` adds why a likely one is not among them."""
+    known = tuple(known)
+    for key in table:
+        if key not in known:
+            why = f"unknown key (expected one of: {', '.join(known)})"
+            raise fail(f"{where}.{key}" if where else key, f"{why}; {hint}" if hint else why)
+
+
+def require_tables(
+    data: Mapping[str, Any], key: str, *, noun: str, need: str, most: int, fail: Fail
+) -> list[dict[str, Any]]:
+    """The ``[[key]]`` array of tables: present, not empty (``need`` says why), each entry a
+    table, at most ``most`` of them (``noun``: what one is called, in the messages)."""
+    rows = data.get(key)
+    if rows is None:
+        raise fail(key, f"missing: {need}")
+    if not isinstance(rows, list):
+        raise fail(key, f"expected [[{key}]] tables, one per {noun}")
+    if not rows:
+        raise fail(key, need)
+    if len(rows) > most:
+        raise fail(key, f"{len(rows)} {noun}s; at most {most} are supported")
+    for number, row in enumerate(rows, start=1):
+        if not isinstance(row, dict):
+            raise fail(f"{key}.{number}", f"expected a table: [[{key}]] holds one {noun}")
+    return rows
 
 
 def _kind_name(kinds: tuple[type, ...]) -> str:
     names = {
         float: "a number",
         int: "a whole number",
-        str: "text",
+        str: "text in quotes",
         bool: "true or false",
         list: "a list",
         dict: "a table",
@@ -278,9 +358,7 @@ def _kind_name(kinds: tuple[type, ...]) -> str:
     return " or ".join(names.get(k, k.__name__) for k in kinds)
 
 
-def check_format(
-    data: Mapping[str, Any], expected: str, max_version: int, fail: Callable[[str, str], Exception]
-) -> int:
+def check_format(data: Mapping[str, Any], expected: str, max_version: int, fail: Fail) -> int:
     """Check the ``format`` and ``version`` keys; returns the version."""
     fmt = data.get("format")
     if fmt != expected:
