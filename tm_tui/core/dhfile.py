@@ -79,14 +79,8 @@ def chain_from_dict(data: dict[str, Any], text: str = "", path: object = "<dh>")
     convention = require(data, "convention", str, where="", fail=fail, default="standard")
     if convention not in CONVENTIONS:
         raise fail("convention", f"expected 'standard' or 'modified', got {convention!r}")
-    rows = require_tables(
-        data,
-        "link",
-        noun="link",
-        need="a D-H table needs at least one [[link]]",
-        most=MAX_LINKS,
-        fail=fail,
-    )
+    need = "a D-H table needs at least one [[link]]"
+    rows = require_tables(data, "link", most=MAX_LINKS, need=need, fail=fail)
     links = []
     for i, row in enumerate(rows, start=1):
         where = f"link.{i}"

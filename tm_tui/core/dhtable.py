@@ -26,7 +26,7 @@ from tm_tui.core.dh import CONVENTIONS, PRISMATIC, REVOLUTE, DHChain, DHLink
 from tm_tui.core.dhexport import ElementaryStep, elementary_steps, num
 from tm_tui.core.dhfile import MAX_LINKS, dumps_dh, load_dh
 from tm_tui.core.errors import TmTuiError
-from tm_tui.core.history import Step, UndoStack
+from tm_tui.core.history import Step, Undoable, UndoStack
 from tm_tui.core.tomlio import UNCHECKED, FileStamp, atomic_write_text, same_file, text_problem
 
 BUILD = "build"
@@ -164,7 +164,7 @@ class StepFrame:
     world: np.ndarray  # T_0(i-1) @ step.frame
 
 
-class DHTable:
+class DHTable(Undoable):
     """The editable table: rows, joint variables, convention, mode and active frame.
 
     ``revision`` grows with every change of content, so a view can tell when to redraw.
@@ -394,35 +394,27 @@ class DHTable:
 
     # --- undo ---------------------------------------------------------------------------------
 
-    @property
-    def can_undo(self) -> bool:
-        return self._history.can_undo
-
-    @property
-    def can_redo(self) -> bool:
-        return self._history.can_redo
-
     def undo(self) -> str:
-        step = self._history.next_undo
-        if step is None:
-            raise DHEditError("nothing to undo")
-        self._check_unlocked(step.before, "undo")
-        self._history.undo()
-        self._restore(step.before)
-        self._removed = []  # the stash would duplicate frames the undo brought back
-        self._emit("undo", step)
-        return "undone"
+        return self._travel("undo")
 
     def redo(self) -> str:
-        step = self._history.next_redo
+        return self._travel("redo")
+
+    def _travel(self, kind: str) -> str:
+        back = kind == "undo"
+        step = self._history.next_undo if back else self._history.next_redo
         if step is None:
-            raise DHEditError("nothing to redo")
-        self._check_unlocked(step.after, "redo")
-        self._history.redo()
-        self._restore(step.after)
-        self._removed = []
-        self._emit("redo", step)
-        return "redone"
+            raise DHEditError(f"nothing to {kind}")
+        state = step.before if back else step.after
+        self._check_unlocked(state, kind)  # refused: nothing moves
+        if back:
+            self._history.undo()
+        else:
+            self._history.redo()
+        self._restore(state)
+        self._removed = []  # the stash would duplicate frames the undo brought back
+        self._emit(kind, step)
+        return "undone" if back else "redone"
 
     def _check_unlocked(self, state: _State, what: str) -> None:
         """In Move mode, undo and redo may move joints but not change the locked structure."""

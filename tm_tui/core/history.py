@@ -122,3 +122,26 @@ class UndoStack(Generic[T]):
         step = self._undone.pop()
         self._done.append((step, None))
         return step
+
+
+class Undoable:
+    """What a document whose edits go through an ``UndoStack`` (``_history``) tells the UI:
+    whether undo and redo can run, and what they would do ("undo delete waypoint 3")."""
+
+    _history: UndoStack
+
+    @property
+    def can_undo(self) -> bool:
+        return self._history.can_undo
+
+    @property
+    def can_redo(self) -> bool:
+        return self._history.can_redo
+
+    @property
+    def undo_label(self) -> str | None:
+        return self._history.undo_label
+
+    @property
+    def redo_label(self) -> str | None:
+        return self._history.redo_label

@@ -46,7 +46,7 @@ from typing import Any
 
 from tm_tui.core.arm import JOINT_NAMES, ArmProfile
 from tm_tui.core.errors import ProgramFileError, TmTuiError
-from tm_tui.core.history import Step, UndoStack
+from tm_tui.core.history import Step, Undoable, UndoStack
 from tm_tui.core.tomlio import (
     UNCHECKED,
     FileStamp,
@@ -73,6 +73,7 @@ MAX_WAYPOINTS = 9999
 DECIMALS = 4  # kept precision of angles (deg) and grip (mm): 0.001 mm at the tip
 HOME_Q_DEG = (0.0,) * len(JOINT_NAMES)
 HOME_GRIP_MM = 0.0
+_NEED_HOME = "a program needs at least one [[waypoint]] (1 is home)"
 
 _HEADER = """\
 # tm-tui waypoint program. Joint angles in degrees, grip opening in mm. Waypoint 1 is home
@@ -384,14 +385,7 @@ def program_from_dict(
     if why:
         raise fail("default_speed", why)
 
-    rows = require_tables(
-        data,
-        "waypoint",
-        noun="waypoint",
-        need="a program needs at least one [[waypoint]] (1 is home)",
-        most=MAX_WAYPOINTS,
-        fail=fail,
-    )
+    rows = require_tables(data, "waypoint", most=MAX_WAYPOINTS, need=_NEED_HOME, fail=fail)
     waypoints = []
     for number, row in enumerate(rows, start=1):
         where = f"waypoint.{number}"
@@ -540,7 +534,7 @@ Listener = Callable[[str, "Change | None", Program], None]
 
 
 @dataclass
-class ProgramEditor:
+class ProgramEditor(Undoable):
     """The open program, every edit validated against the profile and undoable.
 
     Every edit is a ``Change`` holding whole before/after programs (they are small and
@@ -602,22 +596,6 @@ class ProgramEditor:
         """The program as its file holds it."""
         return dumps_program(self.program)
 
-    @property
-    def can_undo(self) -> bool:
-        return self._history.can_undo
-
-    @property
-    def can_redo(self) -> bool:
-        return self._history.can_redo
-
-    @property
-    def undo_label(self) -> str | None:
-        return self._history.undo_label
-
-    @property
-    def redo_label(self) -> str | None:
-        return self._history.redo_label
-
     def __len__(self) -> int:
         return len(self.program.waypoints)
 
@@ -636,17 +614,17 @@ class ProgramEditor:
         return change
 
     def undo(self) -> Change | None:
-        change = self._history.undo()
-        if change is not None:
-            self.program = change.before
-            self._emit("undo", change)
-        return change
+        return self._travel("undo")
 
     def redo(self) -> Change | None:
-        change = self._history.redo()
+        return self._travel("redo")
+
+    def _travel(self, kind: str) -> Change | None:
+        back = kind == "undo"
+        change = self._history.undo() if back else self._history.redo()
         if change is not None:
-            self.program = change.after
-            self._emit("redo", change)
+            self.program = change.before if back else change.after
+            self._emit(kind, change)
         return change
 
     def mark_saved(self, path: Path | str | None = None) -> None:

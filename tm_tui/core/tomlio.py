@@ -327,10 +327,11 @@ def reject_unknown(
 
 
 def require_tables(
-    data: Mapping[str, Any], key: str, *, noun: str, need: str, most: int, fail: Fail
+    data: Mapping[str, Any], key: str, *, most: int, need: str, fail: Fail
 ) -> list[dict[str, Any]]:
-    """The ``[[key]]`` array of tables: present, not empty (``need`` says why), each entry a
-    table, at most ``most`` of them (``noun``: what one is called, in the messages)."""
+    """The ``[[key]]`` array of tables (one table per ``key``: a waypoint, a link): present,
+    not empty (``need`` says why one is needed), each entry a table, at most ``most``."""
+    noun = key
     rows = data.get(key)
     if rows is None:
         raise fail(key, f"missing: {need}")
