@@ -126,7 +126,10 @@ def assert_valid_profile(p: ArmProfile) -> None:
         assert -720 <= j.min_deg < j.max_deg <= 720 and j.steps_per_deg > 0
     assert 0 <= p.grip.min_mm < p.grip.max_mm and p.grip.steps_per_inch > 0
     assert p.speed.tick_us > 0 and 1 <= p.program_steps <= 255
-    assert 110 <= p.serial.baud <= 9600 and arm_module.is_command_symbol(p.serial.command_symbol)
+    # any rate a port can run at (the arm's own switch is 110..9600: core/baud.py)
+    low_baud, high_baud = arm_module.PROFILE_BAUD_RANGE
+    assert low_baud <= p.serial.baud <= high_baud
+    assert arm_module.is_command_symbol(p.serial.command_symbol)
     assert 0.1 <= c.path_step_mm <= 50 and c.table_margin_mm >= 0
     assert most_move_samples(p) <= arm_module.MAX_MOVE_SAMPLES
     # and the kinematics and safety checks work on it (typed results, finite numbers)
