@@ -181,15 +181,20 @@ def q_text(chain: DHChain, q: Sequence[float]) -> str:
     return ", ".join(parts)
 
 
-def markdown_table(chain: DHChain, q: Sequence[float] | None = None) -> str:
-    """The D-H table in Markdown: symbolic joint variables, or numbers at q."""
+def _table(chain: DHChain, q: Sequence[float] | None, *, latex: bool) -> tuple[list, list]:
+    """The columns (key, heading) and the rows of cells of an exported table."""
     cols = [
-        ("i", "i"),
+        ("i", "$i$" if latex else "i"),
         ("name", "name"),
         ("joint", "joint"),
-        *table_columns(chain.convention, False),
+        *table_columns(chain.convention, latex),
     ]
-    rows = table_cells(chain, q, latex=False)
+    return cols, table_cells(chain, q, latex=latex)
+
+
+def markdown_table(chain: DHChain, q: Sequence[float] | None = None) -> str:
+    """The D-H table in Markdown: symbolic joint variables, or numbers at q."""
+    cols, rows = _table(chain, q, latex=False)
     lines = [
         f"**{table_title(chain, q)}**",
         "",
@@ -203,13 +208,7 @@ def markdown_table(chain: DHChain, q: Sequence[float] | None = None) -> str:
 
 def latex_table(chain: DHChain, q: Sequence[float] | None = None) -> str:
     """The D-H table as a LaTeX ``tabular`` (plain \\hline rules: no extra packages)."""
-    cols = [
-        ("i", "$i$"),
-        ("name", "name"),
-        ("joint", "joint"),
-        *table_columns(chain.convention, True),
-    ]
-    rows = table_cells(chain, q, latex=True)
+    cols, rows = _table(chain, q, latex=True)
     lines = [
         f"% {table_title(chain, q)}",
         r"\begin{tabular}{"

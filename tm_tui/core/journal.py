@@ -309,10 +309,7 @@ class Journal:
             self._fd = None
         for p in (self.path, self._pointer):
             if p is not None:
-                try:
-                    p.unlink()
-                except FileNotFoundError:
-                    pass
+                p.unlink(missing_ok=True)
         if self.path is not None:
             _fsync_dir(self.path.parent)
         self.path = self._pointer = None
@@ -405,10 +402,7 @@ class Recovery:
     def discard(self) -> None:
         for p in (self.journal_path, self.pointer):
             if p is not None:
-                try:
-                    p.unlink()
-                except FileNotFoundError:
-                    pass
+                p.unlink(missing_ok=True)
 
     def summary(self) -> str:
         noun = self.kind.noun
