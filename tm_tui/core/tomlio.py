@@ -2,6 +2,9 @@
 
 Every file carries a ``format`` and ``version`` key. A bad file raises the caller's
 ``FileFormatError`` subclass naming the path, the line (when it can be found) and the key.
+The readers of profiles, programs and D-H tables all check through ``key_error``,
+``check_format``, ``reject_unknown``, ``require`` and ``require_tables``, so a rule added here
+(finite numbers, one-line text, ...) holds for every file a person keeps.
 """
 
 from __future__ import annotations
