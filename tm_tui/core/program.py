@@ -46,16 +46,21 @@ from typing import Any
 
 from tm_tui.core.arm import JOINT_NAMES, ArmProfile
 from tm_tui.core.errors import ProgramFileError, TmTuiError
+from tm_tui.core.history import Step, Undoable, UndoStack
 from tm_tui.core.tomlio import (
     UNCHECKED,
     FileStamp,
     atomic_write_text,
     check_format,
-    key_line,
+    key_error,
     parse_toml,
     read_toml,
+    reject_unknown,
+    require,
+    require_tables,
     same_file,
     show_value,
+    text_problem,
 )
 
 PROGRAM_FORMAT = "tm-tui-program"
@@ -65,10 +70,10 @@ JOINT_KEYS = tuple(f"{name}_deg" for name in JOINT_NAMES)
 WAYPOINT_KEYS = ("note", *JOINT_KEYS, "grip_mm", "speed")
 TOP_KEYS = ("format", "version", "name", "description", "profile", "default_speed", "waypoint")
 MAX_WAYPOINTS = 9999
-MAX_TEXT = 500  # characters in a name, description or note
 DECIMALS = 4  # kept precision of angles (deg) and grip (mm): 0.001 mm at the tip
 HOME_Q_DEG = (0.0,) * len(JOINT_NAMES)
 HOME_GRIP_MM = 0.0
+_NEED_HOME = "a program needs at least one [[waypoint]] (1 is home)"
 
 _HEADER = """\
 # tm-tui waypoint program. Joint angles in degrees, grip opening in mm. Waypoint 1 is home
@@ -223,14 +228,6 @@ def waypoint_at_pose(
 # --- validation --------------------------------------------------------------------------------
 
 
-def _check_text(value: str, what: str) -> str | None:
-    if len(value) > MAX_TEXT:
-        return f"{what} is {len(value)} characters long; at most {MAX_TEXT} are kept"
-    if any(ord(c) < 32 or ord(c) == 127 for c in value):
-        return f"{what} must be one line of text without control characters"
-    return None
-
-
 def speed_problem(profile: ArmProfile, speed: int, what: str = "speed") -> str | None:
     """Why ``speed`` is not a valid speed setting for the profile, or None."""
     lo, hi = profile.speed.min, profile.speed.max
@@ -267,7 +264,7 @@ def validate_waypoint(profile: ArmProfile, waypoint: Waypoint, number: int) -> N
         why = speed_problem(profile, waypoint.speed)
         if why:
             raise WaypointError(number, "speed", why)
-    why = _check_text(waypoint.note, "the note")
+    why = text_problem(waypoint.note, "the note")
     if why:
         raise WaypointError(number, "note", why)
     if number == 1 and not waypoint.is_home:
@@ -288,7 +285,7 @@ def validate_program(profile: ArmProfile, program: Program) -> None:
     This checks values and ranges only; the safety module checks collisions and moves.
     """
     for what, text in (("the name", program.name), ("the description", program.description)):
-        why = _check_text(text, what)
+        why = text_problem(text, what)
         if why:
             raise ProgramEditError(why)
     why = speed_problem(profile, program.default_speed, "default speed")
@@ -372,43 +369,12 @@ def program_from_dict(
 ) -> Program:
     """Validate a parsed program file; errors name the file, line, waypoint and key."""
 
-    def fail(key: str, why: str) -> ProgramFileError:
-        line = key_line(text, key)
-        if line is None and key.count(".") == 2:  # a missing key: point at its [[waypoint]]
-            line = key_line(text, key.rsplit(".", 1)[0])
-        return ProgramFileError(path, why, key=key, line=line)
-
+    fail = key_error(ProgramFileError, path, text)
     check_format(data, PROGRAM_FORMAT, PROGRAM_VERSION, fail)
-    for key in data:
-        if key not in TOP_KEYS:
-            raise fail(key, f"unknown key (expected one of: {', '.join(TOP_KEYS)})")
+    reject_unknown(data, TOP_KEYS, where="", fail=fail)
 
     def get(table: dict, key: str, kind: type, where: str, default: Any = ...) -> Any:
-        dotted = f"{where}.{key}" if where else key
-        if key not in table:
-            if default is ...:
-                raise fail(dotted, "missing")
-            return default
-        value = table[key]
-        if kind is float:
-            if isinstance(value, bool) or not isinstance(value, int | float):
-                raise fail(dotted, f"expected a number, got {show_value(value)}")
-            if isinstance(value, int) and not -1e300 < value < 1e300:  # too long for a float
-                raise fail(dotted, f"expected a number of a sensible size, got {show_value(value)}")
-            if not math.isfinite(value):
-                raise fail(dotted, f"expected a finite number, got {value!r}")
-            return float(value)
-        if kind is int and (isinstance(value, bool) or not isinstance(value, int)):
-            if isinstance(value, float) and value.is_integer():
-                raise fail(dotted, f"expected a whole number, got {value!r} (write {int(value)})")
-            raise fail(dotted, f"expected a whole number, got {value!r}")
-        if kind is str and not isinstance(value, str):
-            raise fail(dotted, f"expected text in quotes, got {value!r}")
-        if kind is str:
-            why = _check_text(value, key)
-            if why:
-                raise fail(dotted, why)
-        return value
+        return require(table, key, kind, where=where, fail=fail, default=default)
 
     default_name = "untitled" if str(path).startswith("<") else Path(str(path)).stem
     name = get(data, "name", str, "", default_name)
@@ -419,26 +385,17 @@ def program_from_dict(
     if why:
         raise fail("default_speed", why)
 
-    rows = data.get("waypoint")
-    if rows is None:
-        raise fail("waypoint", "missing: a program needs at least one [[waypoint]] (1 is home)")
-    if not isinstance(rows, list) or not all(isinstance(r, dict) for r in rows):
-        raise fail("waypoint", "expected [[waypoint]] tables, one per waypoint")
-    if not rows:
-        raise fail("waypoint", "a program needs at least one [[waypoint]] (1 is home)")
-    if len(rows) > MAX_WAYPOINTS:
-        raise fail("waypoint", f"{len(rows)} waypoints; at most {MAX_WAYPOINTS} are supported")
-
+    rows = require_tables(data, "waypoint", most=MAX_WAYPOINTS, need=_NEED_HOME, fail=fail)
     waypoints = []
     for number, row in enumerate(rows, start=1):
         where = f"waypoint.{number}"
-        for key in row:
-            if key not in WAYPOINT_KEYS:
-                raise fail(
-                    f"{where}.{key}",
-                    f"waypoint {number}: unknown key (expected: {', '.join(WAYPOINT_KEYS)}); "
-                    "the Cartesian pose is computed from the joints, not stored",
-                )
+        reject_unknown(
+            row,
+            WAYPOINT_KEYS,
+            where=where,
+            fail=fail,
+            hint="the Cartesian pose is computed from the joints, not stored",
+        )
         q = tuple(get(row, key, float, where) for key in JOINT_KEYS)
         grip = get(row, "grip_mm", float, where)
         speed = get(row, "speed", int, where, None)
@@ -564,12 +521,9 @@ def program_csv(program: Program, arm, statuses: Sequence[str] | None = None) ->
 
 
 @dataclass(frozen=True)
-class Change:
+class Change(Step[Program]):
     """One edit: the program before and after, and the rows to select after doing/undoing it."""
 
-    label: str
-    before: Program
-    after: Program
     row: int | None = None  # 0-based row to select once applied (or redone)
     undo_row: int | None = None  # 0-based row to select once undone
 
@@ -580,7 +534,7 @@ Listener = Callable[[str, "Change | None", Program], None]
 
 
 @dataclass
-class ProgramEditor:
+class ProgramEditor(Undoable):
     """The open program, every edit validated against the profile and undoable.
 
     Every edit is a ``Change`` holding whole before/after programs (they are small and
@@ -592,8 +546,7 @@ class ProgramEditor:
     profile: ArmProfile
     path: Path | None = None
     max_undo: int = 1000
-    _undo: list[Change] = field(default_factory=list, repr=False)
-    _redo: list[Change] = field(default_factory=list, repr=False)
+    _history: UndoStack[Change] = field(init=False, repr=False)
     _saved: Program | None = field(default=None, repr=False)
     _listeners: list[Listener] = field(default_factory=list, repr=False)
     # the file as this editor last read or wrote it (UNCHECKED: not known, saves do not check)
@@ -601,6 +554,7 @@ class ProgramEditor:
 
     def __post_init__(self) -> None:
         validate_program(self.profile, self.program)
+        self._history = UndoStack(self.max_undo)
         if self.path is not None:
             self.path = Path(self.path)
         if self._saved is None and self.path is not None:
@@ -642,22 +596,6 @@ class ProgramEditor:
         """The program as its file holds it."""
         return dumps_program(self.program)
 
-    @property
-    def can_undo(self) -> bool:
-        return bool(self._undo)
-
-    @property
-    def can_redo(self) -> bool:
-        return bool(self._redo)
-
-    @property
-    def undo_label(self) -> str | None:
-        return self._undo[-1].label if self._undo else None
-
-    @property
-    def redo_label(self) -> str | None:
-        return self._redo[-1].label if self._redo else None
-
     def __len__(self) -> int:
         return len(self.program.waypoints)
 
@@ -670,30 +608,23 @@ class ProgramEditor:
         if after == self.program:
             return None
         validate_program(self.profile, after)
-        change = Change(label, self.program, after, row, undo_row)
+        change = self._history.push(Change(label, self.program, after, row, undo_row))
         self.program = after
-        self._undo.append(change)
-        del self._undo[: -self.max_undo]
-        self._redo.clear()
         self._emit("edit", change)
         return change
 
     def undo(self) -> Change | None:
-        if not self._undo:
-            return None
-        change = self._undo.pop()
-        self.program = change.before
-        self._redo.append(change)
-        self._emit("undo", change)
-        return change
+        return self._travel("undo")
 
     def redo(self) -> Change | None:
-        if not self._redo:
-            return None
-        change = self._redo.pop()
-        self.program = change.after
-        self._undo.append(change)
-        self._emit("redo", change)
+        return self._travel("redo")
+
+    def _travel(self, kind: str) -> Change | None:
+        back = kind == "undo"
+        change = self._history.undo() if back else self._history.redo()
+        if change is not None:
+            self.program = change.before if back else change.after
+            self._emit(kind, change)
         return change
 
     def mark_saved(self, path: Path | str | None = None) -> None:
