@@ -89,13 +89,15 @@ def test_installed_package_carries_its_builtin_defaults(tmp_path):
             "tm-tui is an editable install here (pip install -e): this test checks the "
             "installed package, so it runs only after `pip install .`"
         )
-    code = (
+    code = (  # the profile, and the app's stylesheet (package data in a sub-package)
         "import tm_tui, sys; from tm_tui.core.arm import default_profile; "
-        "print(tm_tui.__file__); print(default_profile().name)"
+        "from tm_tui.ui.app import TmTuiApp; "
+        "print(tm_tui.__file__); print(default_profile().name); "
+        "print(TmTuiApp.CSS_PATH.read_text()[:2])"
     )
     proc = subprocess.run(
         [sys.executable, "-c", code], cwd=tmp_path, capture_output=True, text=True
     )
     assert proc.returncode == 0, proc.stderr
-    where, name = proc.stdout.split("\n")[:2]
-    assert "site-packages" in where and name == "Microbot TeachMover"
+    where, name, css = proc.stdout.split("\n")[:3]
+    assert "site-packages" in where and name == "Microbot TeachMover" and css == "/*"

@@ -150,12 +150,12 @@ def pane_classes() -> dict[str, list[type]]:
     """{README Keys subsection: the classes whose bindings it must list}: the app and every pane
     (with the grids and views inside it) the app mounts."""
     from tm_tui.ui.app import TmTuiApp
-    from tm_tui.ui.command_pane import CommandPane
-    from tm_tui.ui.console_view import ConsoleView
-    from tm_tui.ui.dh_pane import DHAssistPane
-    from tm_tui.ui.serial_pane import SerialPane
-    from tm_tui.ui.waypoint_grid import WaypointGrid
-    from tm_tui.ui.waypoints_pane import WaypointsPane
+    from tm_tui.ui.command.pane import CommandPane
+    from tm_tui.ui.dh.pane import DHAssistPane
+    from tm_tui.ui.serial.pane import SerialPane
+    from tm_tui.ui.serial.view import ConsoleView
+    from tm_tui.ui.waypoints.grid import WaypointGrid
+    from tm_tui.ui.waypoints.pane import WaypointsPane
 
     return {
         "Everywhere": [App, TmTuiApp],

@@ -31,9 +31,9 @@ LINK = "tm_tui/protocol/link.py"
 OPS = "tm_tui/protocol/operations.py"
 JOURNAL = "tm_tui/core/journal.py"
 TOMLIO = "tm_tui/core/tomlio.py"
-SESSION = "tm_tui/ui/session.py"
-CONTROLLER = "tm_tui/ui/controller.py"
-CONSOLE = "tm_tui/ui/console_commands.py"
+SESSION = "tm_tui/workbench/session.py"
+CONTROLLER = "tm_tui/workbench/controller.py"
+CONSOLE = "tm_tui/ui/serial/commands.py"
 
 T_SAFETY = ("tests/core/test_safety.py", "tests/core/test_safety_path.py")
 T_STEPS = ("tests/core/test_steps.py", "tests/core/test_safety_path.py")
@@ -44,9 +44,9 @@ T_TOMLIO = (
     "tests/core/test_dhfile.py",
     "tests/core/test_arm_profile.py",
 )
-T_SESSION = ("tests/ui/test_session.py", "tests/ui/test_session_program.py")
-T_CONTROLLER = ("tests/ui/test_controller.py",)
-T_CONSOLE = ("tests/ui/test_console_commands.py",)
+T_SESSION = ("tests/workbench/test_session.py", "tests/workbench/test_session_program.py")
+T_CONTROLLER = ("tests/workbench/test_controller.py",)
+T_CONSOLE = ("tests/ui/serial/test_serial_commands.py",)
 
 _M = Mutant
 
@@ -202,8 +202,8 @@ MUTANTS: list[Mutant] = [
        '_INT_TOKEN = re.compile(r"[+-]?[0-9]+")',
        '_INT_TOKEN = re.compile(r"[+-]?[0-9.]+")',
        T_PROTOCOL, "a typed decimal is not refused as a decimal"),
-    _M("cmd-digit-symbol", COMMANDS,
-       "        or symbol.isdigit()\n",
+    _M("cmd-digit-symbol", "tm_tui/core/arm.py",  # the one rule check_symbol shares
+       "        and not symbol.isdigit()\n",
        "",
        T_PROTOCOL, "a digit is accepted as a command symbol"),
     _M("cmd-step-arity", COMMANDS,
@@ -362,7 +362,7 @@ MUTANTS: list[Mutant] = [
        "elif self._records >= COMPACT_AFTER * 1000:",
        T_JOURNAL, "a journal grows without bound"),
     _M("journal-base-changed", JOURNAL,
-       "base_changed=current != base,",
+       "base_changed=program_path is not None and current != base,",
        "base_changed=False,",
        T_JOURNAL, "recovery does not say the file changed on disk since"),
     _M("journal-already-saved", JOURNAL,
@@ -374,8 +374,9 @@ MUTANTS: list[Mutant] = [
        "        if not _lock(fd):\n            pass",
        T_JOURNAL, "a running session's journal is taken for a crashed one"),
     _M("journal-first-record", JOURNAL,
-       'elif header is not None and isinstance(obj.get("program"), str):',
-       'elif header is not None and isinstance(obj.get("program"), str) and last is None:',
+       'elif header is not None and isinstance(obj.get("text", obj.get("program")), str):',
+       'elif header is not None and isinstance(obj.get("text", obj.get("program")), str)'
+       " and last is None:",
        T_JOURNAL, "recovery gives the first edit, not the last"),
     _M("journal-saved-keeps", JOURNAL,
        "        self._remove()\n        if program_path is not None:",
@@ -387,13 +388,13 @@ MUTANTS: list[Mutant] = [
        T_JOURNAL, "recovering without a new journal deletes the old one"),
     # --- core/tomlio.py ---------------------------------------------------------------------
     _M("toml-no-fsync", TOMLIO,
-       "            fh.flush()\n            os.fsync(fh.fileno())\n",
-       "            fh.flush()\n",
+       "            view = view[os.write(fd, view) :]\n        os.fsync(fd)\n",
+       "            view = view[os.write(fd, view) :]\n",
        T_TOMLIO, "a save is renamed into place before it is on disk"),
     _M("toml-mode", TOMLIO,
-       "os.chmod(tmp, path.stat().st_mode & 0o777)",
-       "os.chmod(tmp, 0o644)",
-       T_TOMLIO, "a save turns a 0600 file into 0644"),
+       "            mode = path.stat().st_mode & 0o777\n",
+       "            mode = 0o644\n",
+       ("tests/core/test_atomic_save.py",), "a save turns a 0600 file into 0644"),
     _M("toml-temp-left", TOMLIO,
        "        try:\n            os.unlink(tmp)\n"
        "        except FileNotFoundError:\n            pass\n",
@@ -419,7 +420,7 @@ MUTANTS: list[Mutant] = [
        "counts[name] = counts.get(name, 0) + 1",
        "counts[name] = counts.get(name, 0)",
        T_TOMLIO, "an error in the third [[waypoint]] names the line of another one"),
-    # --- ui/session.py ----------------------------------------------------------------------
+    # --- workbench/session.py---------------------------------------------------------------------
     _M("session-jog-collision-colour", SESSION,
        'status = TargetStatus.COLLISION if verdict.kind == "collision" else TargetStatus.LIMIT\n'
        "            pose = target",
@@ -468,7 +469,7 @@ MUTANTS: list[Mutant] = [
        "        solutions.sort(key=lambda s: s.branch != self._branch)\n",
        "",
        T_SESSION, "an axis jog jumps to another IK branch"),
-    # --- ui/controller.py and ui/console_commands.py ----------------------------------------
+    # --- workbench/controller.py and ui/serial/commands.py---------------------------------------
     _M("controller-stale-esc", CONTROLLER,
        "        wps = list(waypoints)\n        self.cancel.clear()\n",
        "        wps = list(waypoints)\n",

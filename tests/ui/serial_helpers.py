@@ -42,8 +42,8 @@ def wait_for(predicate, timeout: float = 10.0, what: str = "the condition") -> b
 @contextmanager
 def connected_session(speedup: float):
     """A session attached to an ArmController on the in-process virtual arm, connected."""
-    from tm_tui.ui.controller import ArmController
-    from tm_tui.ui.session import ArmState, Session
+    from tm_tui.workbench.controller import ArmController
+    from tm_tui.workbench.session import ArmState, Session
 
     session = Session()
     ctl = ArmController(session, speedup=speedup, line_rate=False)

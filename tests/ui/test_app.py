@@ -8,10 +8,10 @@ import math
 import pytest
 
 from tm_tui.ui.app import TmTuiApp
-from tm_tui.ui.command_pane import CommandPane
-from tm_tui.ui.help import HelpScreen
-from tm_tui.ui.session import GRIP, TargetStatus
-from tm_tui.ui.views import ProjectedView
+from tm_tui.ui.command.pane import CommandPane
+from tm_tui.ui.widgets.help import HelpScreen
+from tm_tui.ui.widgets.views import ProjectedView
+from tm_tui.workbench.session import GRIP, TargetStatus
 
 SIZES = [(80, 24), (120, 40)]
 

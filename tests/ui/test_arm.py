@@ -11,13 +11,13 @@ import time
 
 import pytest
 
+from tests.ui.serial_helpers import connected_session, wait_for
 from tm_tui.core.steps import steps_from_joints
 from tm_tui.ui.app import TmTuiApp
-from tm_tui.ui.command_pane import CommandPane
-from tm_tui.ui.controller import ArmController, ArmLane
-from tm_tui.ui.session import ArmState, Session
-
-from .serial_helpers import connected_session, wait_for
+from tm_tui.ui.command.pane import CommandPane
+from tm_tui.workbench.controller import ArmController
+from tm_tui.workbench.lane import ArmLane
+from tm_tui.workbench.session import ArmState, Session
 
 SPEEDUP = 40.0  # the virtual arm moves 40x faster than a real one
 

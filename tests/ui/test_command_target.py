@@ -8,8 +8,8 @@ import pytest
 
 from tm_tui.core.steps import steps_from_joints
 from tm_tui.ui.app import TmTuiApp
-from tm_tui.ui.command_pane import CommandPane
-from tm_tui.ui.session import ArmState
+from tm_tui.ui.command.pane import CommandPane
+from tm_tui.workbench.session import ArmState
 
 SPEEDUP = 40.0
 

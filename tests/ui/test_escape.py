@@ -5,8 +5,8 @@ import asyncio
 import time
 
 from tm_tui.ui.app import TmTuiApp
-from tm_tui.ui.help import HelpScreen
-from tm_tui.ui.session import ArmState
+from tm_tui.ui.widgets.help import HelpScreen
+from tm_tui.workbench.session import ArmState
 
 
 async def until(cond, timeout: float = 10.0) -> bool:
@@ -62,6 +62,6 @@ async def test_escape_in_a_dialog_stops_a_move_under_way_and_turns_the_live_link
 
 
 def _header(app) -> str:
-    from tm_tui.ui.app import SessionHeader
+    from tm_tui.ui.header import SessionHeader
 
     return app.query_one(SessionHeader).render().plain

@@ -5,9 +5,10 @@ import re
 import pytest
 
 from tests.ui.test_messages import shown
-from tm_tui.ui.app import SessionHeader, TmTuiApp
-from tm_tui.ui.key_footer import KeyFooter
-from tm_tui.ui.session import ArmState
+from tm_tui.ui.app import TmTuiApp
+from tm_tui.ui.header import SessionHeader
+from tm_tui.ui.widgets.key_footer import KeyFooter
+from tm_tui.workbench.session import ArmState
 
 KEY = {"command": "f2", "dh": "f3", "waypoints": "f4", "serial": "f5"}
 

@@ -7,7 +7,7 @@ from pathlib import Path
 from textual.app import App
 
 from tm_tui.ui.app import TmTuiApp
-from tm_tui.ui.waypoints_pane import WaypointsPane
+from tm_tui.ui.waypoints.pane import WaypointsPane
 
 TABS = ("f2", "f3", "f4", "f5")
 

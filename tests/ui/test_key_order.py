@@ -127,7 +127,7 @@ async def test_an_action_of_a_pane_not_on_screen_is_refused(journal_folder):
     # the guard behind the ordering: go to a waypoint (it moves the arm with the live link on)
     # is refused while its pane is hidden, whatever brought the action there
     from tm_tui.ui.app import TmTuiApp
-    from tm_tui.ui.waypoints_pane import WaypointsPane
+    from tm_tui.ui.waypoints.pane import WaypointsPane
 
     app = TmTuiApp(connect=False)
     app.session.open_program(ROOT / "programs/waypoints/pick_and_place.toml")

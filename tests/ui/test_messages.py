@@ -5,11 +5,11 @@ import pytest
 from textual.widget import Widget
 
 from tm_tui.ui.app import TmTuiApp
-from tm_tui.ui.command_pane import TargetLine
-from tm_tui.ui.dh_pane import DHAssistPane
-from tm_tui.ui.message_history import MessageHistoryScreen
-from tm_tui.ui.message_log import fit_message
-from tm_tui.ui.serial_pane import SerialPane
+from tm_tui.ui.command.pane import TargetLine
+from tm_tui.ui.dh.pane import DHAssistPane
+from tm_tui.ui.serial.pane import SerialPane
+from tm_tui.ui.widgets.message_history import MessageHistoryScreen
+from tm_tui.workbench.message_log import fit_message
 
 # what the arm's memory check says (protocol/operations.py), after the Waypoints pane's lead-in
 MEMORY = (

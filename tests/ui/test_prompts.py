@@ -15,13 +15,13 @@ from textual.widgets import Input
 from tm_tui.core.program import load_program
 from tm_tui.protocol.link import LineSettings
 from tm_tui.ui.app import TmTuiApp
-from tm_tui.ui.dh_grid import DHGrid
-from tm_tui.ui.dh_pane import DHAssistPane
-from tm_tui.ui.file_dialogs import AskScreen, PathScreen
-from tm_tui.ui.serial_dialogs import PortChoice, PortPickerScreen, PromptScreen
-from tm_tui.ui.serial_pane import SerialPane
-from tm_tui.ui.steady_input import PromptInput
-from tm_tui.ui.waypoints_pane import WaypointsPane
+from tm_tui.ui.dh.grid import DHGrid
+from tm_tui.ui.dh.pane import DHAssistPane
+from tm_tui.ui.serial.dialogs import PortChoice, PortPickerScreen, PromptScreen
+from tm_tui.ui.serial.pane import SerialPane
+from tm_tui.ui.waypoints.pane import WaypointsPane
+from tm_tui.ui.widgets.dialogs import AskScreen, PathScreen
+from tm_tui.ui.widgets.prompt import PromptInput
 
 EXAMPLE = Path("programs/waypoints/pick_and_place.toml").resolve()
 
@@ -274,7 +274,7 @@ async def test_a_typed_port_shown_again_is_replaced_by_what_is_typed():
         lambda: AskScreen("t", value="x"),
         lambda: PromptScreen("t", "text", "x"),
         lambda: PortPickerScreen(PortChoice("COM9", LineSettings()), scan=lambda: []),
-        lambda: __import__("tm_tui.ui.dh_dialogs", fromlist=["x"]).DHOpenScreen(3),
+        lambda: __import__("tm_tui.ui.dh.dialogs", fromlist=["x"]).DHOpenScreen(3),
     ],
     ids=["path", "ask", "serial-prompt", "port", "dh-open"],
 )

@@ -8,8 +8,8 @@ from pathlib import Path
 from tm_tui.core.journal import find_recoverable
 from tm_tui.core.program import load_program
 from tm_tui.ui.app import TmTuiApp
-from tm_tui.ui.file_dialogs import ConfirmScreen
-from tm_tui.ui.waypoints_pane import WaypointsPane
+from tm_tui.ui.waypoints.pane import WaypointsPane
+from tm_tui.ui.widgets.dialogs import ConfirmScreen
 
 EXAMPLE = Path("programs/waypoints/pick_and_place.toml")
 POSE_A1 = (20, 30, -60, -10, 0)

@@ -37,7 +37,7 @@ def _conversation(n: int) -> list[tuple[str, bytes, float]]:
 def _filled_log(n: int):
     from tm_tui.core.arm import default_profile
     from tm_tui.protocol.decode import Decoder
-    from tm_tui.ui.console_log import ConsoleLog
+    from tm_tui.ui.serial.log import ConsoleLog
 
     log = ConsoleLog(Decoder(default_profile()), capacity=max(n, 1))
     for kind, data, ts in _conversation(n):
@@ -48,7 +48,7 @@ def _filled_log(n: int):
 def model_figures(quick: bool) -> list[Figure]:
     from tm_tui.core.arm import default_profile
     from tm_tui.protocol.decode import Decoder
-    from tm_tui.ui.console_log import ConsoleLog
+    from tm_tui.ui.serial.log import ConsoleLog
 
     lines = _conversation(LINES)
     profile = default_profile()
@@ -70,7 +70,7 @@ def model_figures(quick: bool) -> list[Figure]:
 
 async def _view_figures(quick: bool) -> list[Figure]:
     from tm_tui.ui.app import TmTuiApp
-    from tm_tui.ui.serial_pane import SerialPane
+    from tm_tui.ui.serial.pane import SerialPane
 
     app = TmTuiApp(connect=False)
     figures = []

@@ -39,9 +39,9 @@ def twelve_frames():
 def redraw(table, box, canvases) -> int:
     """What the pane recomputes after one change; returns a count so nothing is optimised out."""
     from tm_tui.core.dhtable import COLUMNS
-    from tm_tui.ui.dh_pane import matrices_panel
-    from tm_tui.ui.dh_scene import PROJECTIONS, VIEWS, build_dh_scene, grow_box, view_bounds
-    from tm_tui.ui.views import ViewTransform, render_scene
+    from tm_tui.ui.dh.pane import matrices_panel
+    from tm_tui.ui.dh.scene import PROJECTIONS, VIEWS, build_dh_scene, grow_box, view_bounds
+    from tm_tui.ui.widgets.views import ViewTransform, render_scene
 
     box = grow_box(box, table)
     scene = build_dh_scene(table, box=box)
@@ -63,7 +63,7 @@ def redraw(table, box, canvases) -> int:
 
 def run(quick: bool = False) -> list[Figure]:
     from tm_tui.core.dhtable import MOVE
-    from tm_tui.ui.canvas import BrailleCanvas
+    from tm_tui.ui.widgets.canvas import BrailleCanvas
 
     table = twelve_frames()
     canvases = [BrailleCanvas(*VIEW_CELLS) for _ in range(4)]
@@ -127,8 +127,8 @@ async def _pane_nudge_ms(count: int) -> float:
     from textual.app import App
     from textual.widgets import Footer
 
-    from tm_tui.ui.dh_grid import DHGrid
-    from tm_tui.ui.dh_pane import DHAssistPane
+    from tm_tui.ui.dh.grid import DHGrid
+    from tm_tui.ui.dh.pane import DHAssistPane
 
     class Host(App):
         def compose(self):

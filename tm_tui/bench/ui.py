@@ -39,7 +39,7 @@ def run(quick: bool = False) -> list[Figure]:
 
 async def _headless(quick: bool) -> list[Figure]:
     from tm_tui.ui.app import TmTuiApp
-    from tm_tui.ui.command_pane import CommandPane
+    from tm_tui.ui.command.pane import CommandPane
 
     app = TmTuiApp(connect=False)
     figures = []

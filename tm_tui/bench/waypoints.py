@@ -39,8 +39,8 @@ def _long_program(session):
 
 async def _headless(quick: bool) -> list[Figure]:
     from tm_tui.ui.app import TmTuiApp
-    from tm_tui.ui.waypoint_chart import chart_text
-    from tm_tui.ui.waypoints_pane import WaypointsPane
+    from tm_tui.ui.waypoints.chart import chart_text
+    from tm_tui.ui.waypoints.pane import WaypointsPane
 
     app = TmTuiApp(connect=False)
     figures = []

@@ -17,7 +17,6 @@ from collections.abc import Callable, Iterable, Mapping
 from functools import partial
 from pathlib import Path
 
-from rich.text import Text
 from textual.actions import ActionParseResult
 from textual.app import App, ComposeResult, SystemCommand
 from textual.binding import Binding
@@ -30,15 +29,16 @@ from textual.widget import Widget
 from textual.widgets import ContentSwitcher, Tab, Tabs
 
 from tm_tui.core.arm import ArmProfile, default_profile
-from tm_tui.ui.command_pane import CommandPane
-from tm_tui.ui.dh_pane import DHAssistPane
-from tm_tui.ui.help import HelpScreen
-from tm_tui.ui.key_footer import KeyFooter
-from tm_tui.ui.key_order import KeysInOrder
-from tm_tui.ui.lazy_pane import LazyPane
-from tm_tui.ui.serial_pane import SerialPane
-from tm_tui.ui.session import CONNECTION, MESSAGE, SETTINGS, ArmState, Session
-from tm_tui.ui.waypoints_pane import WaypointsPane
+from tm_tui.ui.command.pane import CommandPane
+from tm_tui.ui.dh.pane import DHAssistPane
+from tm_tui.ui.header import SessionHeader
+from tm_tui.ui.keys import KeysInOrder
+from tm_tui.ui.serial.pane import SerialPane
+from tm_tui.ui.waypoints.pane import WaypointsPane
+from tm_tui.ui.widgets.help import HelpScreen
+from tm_tui.ui.widgets.key_footer import KeyFooter
+from tm_tui.ui.widgets.lazy_pane import LazyPane
+from tm_tui.workbench.session import Session
 
 FIRST_FRAME_ENV = "TM_TUI_FIRST_FRAME_FILE"
 # (tab id, title, key) in tab order
@@ -48,73 +48,6 @@ TABS = (
     ("waypoints", "Waypoints", "f4"),
     ("serial", "Serial", "f5"),
 )
-STATE_STYLES = {
-    ArmState.OFFLINE: "dim",
-    ArmState.CONNECTING: "yellow",
-    ArmState.IDLE: "green",
-    ArmState.MOVING: "bold cyan",
-    ArmState.ERROR: "bold red",
-}
-
-
-class SessionHeader(Widget):
-    """One row: the app, the connection, the arm's state and the live link."""
-
-    def __init__(self, session: Session, *, ascii: bool = False, id: str | None = None):
-        super().__init__(id=id)
-        self.session = session
-        self.ascii = ascii
-
-    def on_mount(self) -> None:
-        self._unsubscribe = self.session.subscribe(self._changed)
-
-    def on_unmount(self) -> None:
-        self._unsubscribe()
-
-    def _changed(self, topics: frozenset[str]) -> None:
-        if topics & {CONNECTION, SETTINGS, MESSAGE}:
-            self.refresh()
-
-    def render(self) -> Text:
-        s = self.session
-        c = s.connection
-        bar = " | " if self.ascii else " │ "
-        tag = Text(no_wrap=True)
-        tag.append(" tm-tui ", "bold reverse")
-        tag.append(" ")
-        port = Text(no_wrap=True)
-        port.append(c.label, "bold")
-        if c.kind == "virtual" and c.device:
-            port.append(f" {c.device}", "dim")
-        # the arm's state and the live link always show: on a narrow terminal the port
-        # gives way first (ellipsis), then the error's words (the error's state still shows)
-        state = Text(no_wrap=True)
-        state.append(bar, "dim")
-        state.append("arm ", "dim")
-        state.append(c.state.value, STATE_STYLES[c.state])
-        state.append(bar, "dim")
-        state.append("live link ", "dim")
-        state.append("ON" if s.live_link else "off", "bold reverse green" if s.live_link else "")
-        error = Text(no_wrap=True)
-        if c.state is ArmState.ERROR and c.message:
-            error.append(bar, "dim")
-            error.append(c.message, "red")
-        right = Text(no_wrap=True)
-        right.append("  Esc", "bold")
-        right.append(" stop  ", "dim")
-        right.append("F1", "bold")
-        right.append(" help ", "dim")
-        width = self.size.width
-        room = max(0, width - right.cell_len - tag.cell_len - state.cell_len)
-        if port.cell_len > room:
-            port.truncate(room, overflow="ellipsis") if room >= 4 else port.truncate(0)
-        room -= port.cell_len
-        if error.cell_len > room:
-            error.truncate(room, overflow="ellipsis") if room >= 6 else error.truncate(0)
-        left = tag + port + state + error
-        # the keys on the right always show (a terminal narrower still cuts the left)
-        left.truncate(max(0, width - right.cell_len), overflow="ellipsis", pad=True)
-        return left + right
 
 
 class TmTuiApp(KeysInOrder, App[int]):
@@ -233,7 +166,7 @@ class TmTuiApp(KeysInOrder, App[int]):
             self.start_controller()
 
     def start_controller(self) -> None:
-        from tm_tui.ui.controller import ArmController
+        from tm_tui.workbench.controller import ArmController
 
         self.controller = ArmController(
             self.session,
@@ -274,7 +207,7 @@ class TmTuiApp(KeysInOrder, App[int]):
 
     async def action_quit(self) -> None:
         # every pane's unsaved work (program, D-H table): save, discard or keep for later
-        from tm_tui.ui.unsaved_work import ask_each, unsaved_work_of
+        from tm_tui.ui.widgets.unsaved_work import ask_each, unsaved_work_of
 
         ask_each(self, "quit", unsaved_work_of(self), self._quit)
 
@@ -401,7 +334,7 @@ class TmTuiApp(KeysInOrder, App[int]):
             cancel()
 
     def action_messages(self) -> None:
-        from tm_tui.ui.message_history import MessageHistoryScreen
+        from tm_tui.ui.widgets.message_history import MessageHistoryScreen
 
         if isinstance(self.screen, MessageHistoryScreen):
             self.pop_screen()
@@ -458,7 +391,7 @@ def _palette() -> list[Binding]:
 
 
 def _key_help(app: App, binding: Binding) -> str:
-    from tm_tui.ui.help import key_text
+    from tm_tui.ui.widgets.help import key_text
 
     return f"key: {key_text(app, binding)}"
 

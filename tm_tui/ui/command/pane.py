@@ -1,0 +1,654 @@
+"""The Command pane: the report's Virtual Command in a terminal.
+
+Four projected views of the arm (lateral r-z, front x-z, top x-y, 3D), the joint panel (FK),
+the Cartesian panel (IK), the pitch and roll-and-grip gauges and the target's status. Every key
+calls one ``Session`` method; the session tells the pane what changed and the pane redraws.
+"""
+
+from __future__ import annotations
+
+import math
+
+from rich.text import Text
+from textual import on
+from textual.app import ComposeResult
+from textual.binding import Binding
+from textual.containers import Horizontal, Vertical
+from textual.events import Click
+from textual.message import Message
+from textual.widget import Widget
+from textual.widgets import Input, Static
+
+from tm_tui.core.typed_target import EXAMPLE, HINT
+from tm_tui.ui.widgets import arm_scene
+from tm_tui.ui.widgets.prompt import SteadyInput
+from tm_tui.ui.widgets.views import ProjectedView, Projection
+from tm_tui.workbench.message_log import fit_message
+from tm_tui.workbench.session import AXES, AXIS_UNITS, GRIP, Session, TargetStatus
+
+JOINT_ROWS = 6  # five joints and the grip
+ROWS = JOINT_ROWS + len(AXES)
+AXIS_KEYS = {"x": "x", "y": "y", "z": "z", "pitch": "p", "roll": "o"}
+
+_JOG = Binding.Group("jog", compact=True)
+_SEL = Binding.Group("select", compact=True)
+_XYZ = Binding.Group("x y z", compact=True)
+_TURN = Binding.Group("turn 3D", compact=True)
+VIEW_LAYOUTS = ("all", "lateral", "front", "top", "iso")
+
+
+def _axis_bindings() -> list[Binding]:
+    """Lower case moves the target + one step along an axis, upper case (shift) moves it -."""
+    out = []
+    for axis, key in AXIS_KEYS.items():
+        unit = AXIS_UNITS[axis]
+        xyz = axis in ("x", "y", "z")
+        for k, sign, word in ((key, 1, "+"), (key.upper(), -1, "-")):
+            out.append(
+                Binding(
+                    k,
+                    f"jog_axis('{axis}', {sign})",
+                    f"{axis} {word}",
+                    show=xyz,
+                    tooltip=f"move the target {word}one step in {axis} ({unit})"
+                    if xyz
+                    else f"turn the hand's {axis} {word}one step ({unit})",
+                    id=f"command.{axis}-{'plus' if sign > 0 else 'minus'}",
+                    group=_XYZ if xyz else None,
+                )
+            )
+    return out
+
+
+class RowSelected(Message):
+    def __init__(self, row: int) -> None:
+        super().__init__()
+        self.row = row
+
+
+class _RowsPanel(Widget):
+    """A few text rows, one of them selected; a click selects a row."""
+
+    FIRST_ROW = 0
+
+    def __init__(self, session: Session, *, ascii: bool = False, id: str | None = None):
+        super().__init__(id=id)
+        self.session = session
+        self.ascii = ascii
+        self.selected = 0
+
+    def on_click(self, event: Click) -> None:
+        # row 0 is the title
+        row = event.y - 1
+        if 0 <= row < self.row_count:
+            self.post_message(RowSelected(self.FIRST_ROW + row))
+
+    row_count = 0
+
+
+def bar(value: float, lo: float, hi: float, width: int, ascii: bool) -> Text:
+    """A limit bar: the track between the joint's limits, filled from zero to the value."""
+    width = max(3, width)
+    track, fill, knob, zero = ("-", "=", "o", "+") if ascii else ("─", "━", "●", "┼")
+    span = hi - lo if hi > lo else 1.0
+
+    def pos(v: float) -> int:
+        return int(round((min(max(v, lo), hi) - lo) / span * (width - 1)))
+
+    k, z = pos(value), pos(0.0 if lo <= 0.0 <= hi else lo)
+    a, b = sorted((k, z))
+    near = min(value - lo, hi - value) < 0.02 * span
+    text = Text()
+    for i in range(width):
+        if i == k:
+            text.append(knob, "bold yellow" if near else "bold")
+        elif a <= i <= b and a != b:
+            text.append(fill, "cyan")
+        elif i == z and lo < 0.0 < hi:
+            text.append(zero, "bright_black")
+        else:
+            text.append(track, "bright_black")
+    return text
+
+
+class JointPanel(_RowsPanel):
+    """The joint angles and grip with their limits (the report's FK sliders)."""
+
+    row_count = JOINT_ROWS
+    FIRST_ROW = 0
+
+    def render(self) -> Text:
+        s = self.session
+        width = self.size.width or 34
+        out = Text(no_wrap=True, overflow="ellipsis")
+        out.append("Joints (FK)", "bold")
+        out.append("  1-6 select, ←→ jog" if not self.ascii else "  1-6, <- -> jog", "dim")
+        q = s.q_deg
+        deg = "deg" if self.ascii else "°"
+        for i in range(JOINT_ROWS):
+            name = "grip" if i == GRIP else s.joint_names[i]
+            value = s.grip_mm if i == GRIP else q[i]
+            unit = "mm" if i == GRIP else deg
+            lo, hi = s.joint_limits_deg(i)
+            sel = i == self.selected
+            mark = ">" if self.ascii else "▸"
+            prefix = f"{mark if sel else ' '}{i + 1} {name:<8}{value:7.1f}{unit:<3} "
+            out.append("\n")
+            out.append(prefix, "reverse bold" if sel else "")
+            out.append_text(bar(value, lo, hi, width - len(prefix), self.ascii))
+        return out
+
+
+class CartesianPanel(_RowsPanel):
+    """The tip's x, y, z, pitch and roll (the report's IK sliders) and the IK branch."""
+
+    row_count = len(AXES)
+    FIRST_ROW = JOINT_ROWS
+
+    def render(self) -> Text:
+        s = self.session
+        t = s.target
+        out = Text(no_wrap=True, overflow="ellipsis")
+        out.append("Cartesian (IK)", "bold")
+        out.append(f"  {s.branch}", "cyan")
+        out.append(" [b]", "dim")
+        deg = "deg" if self.ascii else "°"
+        for j, axis in enumerate(AXES):
+            sel = JOINT_ROWS + j == self.selected
+            unit = "mm" if AXIS_UNITS[axis] == "mm" else deg
+            mark = ">" if self.ascii else "▸"
+            key = AXIS_KEYS[axis]
+            line = f"{mark if sel else ' '} {axis:<6}{t.values[j]:8.1f} {unit:<3}"
+            out.append("\n")
+            out.append(line, "reverse bold" if sel else "")
+            out.append(f"  {key}/{key.upper()}", "dim")
+        return out
+
+
+class TargetLine(Widget):
+    """The target's status in words, the jog step and the live link."""
+
+    def __init__(self, session: Session, *, ascii: bool = False, id: str | None = None):
+        super().__init__(id=id)
+        self.session = session
+        self.ascii = ascii
+
+    def line_count(self) -> int:
+        width = self._width()
+        return sum(max(1, -(-len(line) // width)) for line in self.render().plain.split("\n"))
+
+    def render(self) -> Text:
+        # most important first: on a 24-row terminal the last lines may not fit
+        s = self.session
+        t = s.target
+        step = s.step
+        out = Text()
+        out.append("step ", "dim")
+        out.append(f"{step.name} {step.mm:g}", "bold")
+        out.append(" [s]  ", "dim")
+        out.append("live ", "dim")
+        out.append("ON" if s.live_link else "off", "bold reverse green" if s.live_link else "bold")
+        out.append(" [l]", "dim")
+        out.append("\n")
+        if t.status is TargetStatus.OK:
+            out.append("o " if self.ascii else "● ", "green")
+            out.append("target reached", "green")
+        else:
+            word = {"unreachable": "unreachable", "limit": "joint limit", "collision": "collision"}
+            out.append("X " if self.ascii else "✗ ", f"bold {t.status.style}")
+            out.append(word[t.status.value], f"bold {t.status.style}")
+            out.append(f": {t.reason}", t.status.style)
+        m = s.message
+        if m.text and m.text != t.reason:
+            style = {"info": "", "warning": "yellow", "error": "bold red"}.get(m.level, "")
+            out.append("\n")
+            # the rows left on screen: a long message keeps its end (what to do); F6 has it all
+            used = sum(max(1, -(-len(line) // self._width())) for line in out.plain.split("\n"))
+            out.append(fit_message(m.text, self._width(), self._rows_on_screen() - used + 1), style)
+        return out
+
+    def _width(self) -> int:
+        return max(1, self.size.width or 38)
+
+    def _rows_on_screen(self) -> int:
+        """The rows from this line's top to the bottom of what holds it (a big number before
+        the first layout: nothing is cut then)."""
+        parent = self.parent
+        if not isinstance(parent, Widget) or not parent.region.height:
+            return 1000
+        return max(1, parent.region.bottom - self.region.y)
+
+
+class TargetPrompt(Vertical):
+    """The one line a target is typed on (``t``), with what may be typed, or why not, below it.
+
+    Hidden until opened; Enter goes to the target (the prompt closes when the model follows
+    and stays open, with the reason, when it cannot); Esc closes it.
+    """
+
+    DEFAULT_CSS = """
+    TargetPrompt { dock: bottom; height: auto; display: none; }
+    TargetPrompt #target-hint { color: $text-muted; }
+    """
+
+    def compose(self) -> ComposeResult:
+        yield SteadyInput(
+            placeholder=f"{EXAMPLE}  or  q2=30 q3=-60 grip=25  (Enter goes, Esc closes)",
+            id="target-input",
+            compact=True,
+        )
+        yield Static(HINT, id="target-hint")
+
+    @property
+    def box(self) -> Input:
+        return self.query_one("#target-input", Input)
+
+    def show_hint(self, text: str, style: str = "") -> None:
+        self.query_one("#target-hint", Static).update(Text(text, style))
+
+
+class CommandPane(Widget, can_focus=True):
+    """Views, joint and Cartesian panels, gauges; every key the user jogs with."""
+
+    BINDINGS = [
+        Binding(
+            "left,minus",
+            "jog(-1)",
+            "jog -",
+            tooltip="jog the selected row down one step",
+            id="command.jog-minus",
+            group=_JOG,
+        ),
+        Binding(
+            "right,plus,equals_sign",
+            "jog(1)",
+            "jog +",
+            tooltip="jog the selected row up one step",
+            id="command.jog-plus",
+            group=_JOG,
+        ),
+        Binding(
+            "up,k",
+            "select(-1)",
+            "select up",
+            show=False,
+            tooltip="select the row above (joints, grip, x y z pitch roll)",
+            id="command.select-up",
+        ),
+        Binding(
+            "down,j",
+            "select(1)",
+            "select down",
+            show=False,
+            tooltip="select the row below",
+            id="command.select-down",
+        ),
+        *[
+            Binding(
+                str(i + 1),
+                f"select_row({i})",
+                f"select {name}",
+                show=False,
+                tooltip=f"select the {name} row",
+                id=f"command.select-{name}",
+            )
+            for i, name in enumerate(("trunk", "shoulder", "elbow", "pitch", "roll", "grip"))
+        ],
+        *_axis_bindings(),
+        Binding(
+            "g",
+            "jog_grip(1)",
+            "open grip",
+            show=False,
+            tooltip="open the gripper one step (mm)",
+            id="command.grip-open",
+        ),
+        Binding(
+            "G",
+            "jog_grip(-1)",
+            "close grip",
+            show=False,
+            tooltip="close the gripper one step (mm)",
+            id="command.grip-close",
+        ),
+        Binding(
+            "t",
+            "type_target",
+            "type target",
+            show=False,
+            tooltip="type an exact target on one line: x=300 z=100 pitch=-90, or q2=30 grip=25",
+            id="command.type-target",
+        ),
+        Binding(
+            "s",
+            "cycle_step",
+            "step",
+            tooltip="jog step: fine 0.5, medium 2, coarse 10 (mm, deg)",
+            id="command.step",
+        ),
+        Binding(
+            "h",
+            "home",
+            "home",
+            tooltip="home: every joint 0, gripper closed (model)",
+            id="command.home",
+        ),
+        Binding(
+            "i",
+            "implement",
+            "implement",
+            tooltip="implement the current pose on the arm: read it, check the path, move",
+            id="command.implement",
+        ),
+        Binding(
+            "l",
+            "live_link",
+            "live",
+            tooltip="live link on/off: the arm follows every jog",
+            id="command.live-link",
+        ),
+        Binding(
+            "r",
+            "record",
+            "record",
+            tooltip="record the current pose as a waypoint",
+            id="command.record",
+        ),
+        Binding(
+            "a",
+            "read_arm",
+            "read arm",
+            show=False,
+            tooltip="read from arm: the model takes the arm's actual pose (pendant teaching)",
+            id="command.read-arm",
+        ),
+        Binding(
+            "b",
+            "cycle_branch",
+            "IK branch",
+            show=False,
+            tooltip="switch the IK branch (elbow up / down ...) when another one reaches",
+            id="command.branch",
+        ),
+        Binding(
+            "f",
+            "triads",
+            "frames",
+            show=False,
+            tooltip="show or hide the frame triads (x red, y green, z blue)",
+            id="command.triads",
+        ),
+        Binding(
+            "v",
+            "cycle_layout",
+            "views",
+            show=False,
+            tooltip="views: all four, or one of them large (cycles)",
+            id="command.views",
+        ),
+        Binding(
+            "left_square_bracket",
+            "turn(-15, 0)",
+            "3D left",
+            show=False,
+            tooltip="turn the 3D view left (azimuth -15 deg)",
+            id="command.az-minus",
+        ),
+        Binding(
+            "right_square_bracket",
+            "turn(15, 0)",
+            "3D right",
+            show=False,
+            tooltip="turn the 3D view right (azimuth +15 deg)",
+            id="command.az-plus",
+        ),
+        Binding(
+            "left_curly_bracket",
+            "turn(0, -10)",
+            "3D down",
+            show=False,
+            tooltip="tilt the 3D view down (elevation -10 deg)",
+            id="command.el-minus",
+        ),
+        Binding(
+            "right_curly_bracket",
+            "turn(0, 10)",
+            "3D up",
+            show=False,
+            tooltip="tilt the 3D view up (elevation +10 deg)",
+            id="command.el-plus",
+        ),
+    ]
+
+    def __init__(self, session: Session, *, ascii: bool = False, id: str | None = None):
+        super().__init__(id=id)
+        self.session = session
+        self.ascii = ascii
+        self.selected = 0
+        self.iso = Projection("iso")
+        self.layout_name = "all"
+        self._scene_key: tuple | None = None
+        self._gauge_key: tuple | None = None
+        self._status_lines = 0
+        self._unsubscribe = None
+        self.views = {
+            kind: ProjectedView(
+                Projection(kind),
+                bounds=arm_scene.view_bounds(kind),
+                ascii=ascii,
+                ticks=kind != "iso",
+                id=f"view-{kind}",
+            )
+            for kind in ("lateral", "front", "top", "iso")
+        }
+        self.pitch_gauge = ProjectedView(
+            Projection("front"),
+            bounds=arm_scene.GAUGE_BOUNDS,
+            ascii=ascii,
+            ticks=False,
+            id="gauge-pitch",
+        )
+        self.roll_gauge = ProjectedView(
+            Projection("front"),
+            bounds=arm_scene.GAUGE_BOUNDS,
+            ascii=ascii,
+            ticks=False,
+            id="gauge-roll",
+        )
+        self.joint_panel = JointPanel(session, ascii=ascii, id="joint-panel")
+        self.cartesian_panel = CartesianPanel(session, ascii=ascii, id="cartesian-panel")
+        self.target_line = TargetLine(session, ascii=ascii, id="target-line")
+        self.target_prompt = TargetPrompt(id="target-prompt")
+
+    def compose(self) -> ComposeResult:
+        with Horizontal(id="command-body"):
+            with Vertical(id="views"):
+                with Horizontal(classes="view-row"):
+                    yield self.views["lateral"]
+                    yield self.views["front"]
+                with Horizontal(classes="view-row"):
+                    yield self.views["top"]
+                    yield self.views["iso"]
+            with Vertical(id="side"):
+                yield self.joint_panel
+                yield self.cartesian_panel
+                with Horizontal(id="gauges"):
+                    yield self.pitch_gauge
+                    yield self.roll_gauge
+                yield self.target_line
+        yield self.target_prompt
+
+    def on_mount(self) -> None:
+        self._unsubscribe = self.session.subscribe(self._on_session)
+        self.sync()
+
+    def on_unmount(self) -> None:
+        if self._unsubscribe:
+            self._unsubscribe()
+
+    # --- session -> screen ---------------------------------------------------------------------
+
+    def _on_session(self, topics: frozenset[str]) -> None:
+        self.sync()
+
+    def sync(self) -> None:
+        """Bring every view and panel up to date with the session (only what changed)."""
+        s = self.session
+        t = s.target
+        ghost = None
+        if s.ghost_differs and s.actual is not None:
+            q_deg, grip = s.actual
+            ghost = (tuple(math.radians(v) for v in q_deg), grip)
+        key = (s.q, s.grip_mm, t.xyz, t.status, ghost, s.triads, self.iso)
+        if key != self._scene_key:
+            self._scene_key = key
+            scene = arm_scene.build_arm_scene(
+                s.arm,
+                s.q,
+                s.grip_mm,
+                target=t.xyz,
+                status=t.status.value,
+                ghost=ghost,
+                triads=s.triads,
+                iso_azimuth_deg=self.iso.azimuth,
+            )
+            self.views["lateral"].projection = Projection("lateral", heading=s.q[0])
+            self.views["iso"].projection = self.iso
+            for view in self.views.values():
+                view.set_scene(scene)
+        deg = "deg" if self.ascii else "°"
+        gauges = (round(t.pitch, 1), round(t.roll, 1), round(s.grip_mm, 1))
+        if gauges != self._gauge_key:
+            self._gauge_key = gauges
+            self.pitch_gauge.set_scene(arm_scene.pitch_gauge_scene(t.pitch))
+            self.pitch_gauge.title = f"pitch {t.pitch:.0f}{deg}"
+            self.roll_gauge.set_scene(
+                arm_scene.roll_grip_scene(t.roll, s.grip_mm, s.profile.grip.max_mm)
+            )
+            self.roll_gauge.title = f"roll {t.roll:.0f}{deg} grip {s.grip_mm:.0f}"
+        for panel in (self.joint_panel, self.cartesian_panel):
+            panel.selected = self.selected
+            panel.refresh()
+        # the status may wrap onto more rows: a new layout only when its height changes
+        lines = self.target_line.line_count()
+        self.target_line.refresh(layout=lines != self._status_lines)
+        self._status_lines = lines
+
+    # --- mouse ---------------------------------------------------------------------------------
+
+    def on_projected_view_clicked(self, message: ProjectedView.Clicked) -> None:
+        s = self.session
+        if message.view is self.pitch_gauge:
+            t = s.target
+            s.set_target(t.x, t.y, t.z, arm_scene.pitch_from_click(message.u, message.v), t.roll)
+        elif message.view is self.roll_gauge:
+            t = s.target
+            roll, grip = arm_scene.roll_grip_from_click(
+                message.u, message.v, t.roll, s.profile.grip.max_mm
+            )
+            with s.batch():
+                s.set_grip(grip)
+                s.set_target(t.x, t.y, t.z, t.pitch, roll)
+        else:
+            s.set_target_in_view(message.kind, message.u, message.v)
+        self.focus()
+
+    def on_row_selected(self, message: RowSelected) -> None:
+        self.action_select_row(message.row)
+        self.focus()
+
+    # --- actions (one session call each) -------------------------------------------------------
+
+    def action_select(self, delta: int) -> None:
+        self.action_select_row((self.selected + delta) % ROWS)
+
+    def action_select_row(self, row: int) -> None:
+        self.selected = row
+        for panel in (self.joint_panel, self.cartesian_panel):
+            panel.selected = row
+            panel.refresh()
+
+    def action_jog(self, sign: int) -> None:
+        row = self.selected
+        step = self.session.step
+        if row < JOINT_ROWS:
+            self.session.jog_joint(row, sign * (step.mm if row == GRIP else step.deg))
+        else:
+            self.action_jog_axis(AXES[row - JOINT_ROWS], sign)
+
+    def action_jog_axis(self, axis: str, sign: int) -> None:
+        step = self.session.step
+        self.session.jog_axis(axis, sign * (step.mm if AXIS_UNITS[axis] == "mm" else step.deg))
+
+    def action_jog_grip(self, sign: int) -> None:
+        self.session.jog_joint(GRIP, sign * self.session.step.mm)
+
+    def action_type_target(self) -> None:
+        prompt = self.target_prompt
+        prompt.display = True
+        prompt.show_hint(HINT)
+        # at once, not on the next idle (``focus()``): keys typed right after t (a paste, a
+        # slow link) are already waiting, and none of them may reach the pane as a jog
+        self.screen.set_focus(prompt.box)
+
+    @on(Input.Submitted, "#target-input")
+    def _typed_target(self, event: Input.Submitted) -> None:
+        event.stop()
+        s = self.session
+        if s.go_to_typed(event.value):
+            self.close_target_prompt()
+            return
+        # stays open, so the line can be corrected; the target line shows the X as for a jog
+        style = "bold red" if s.message.level == "error" else "yellow"
+        self.target_prompt.show_hint(s.message.text, style)
+
+    def close_target_prompt(self) -> None:
+        self.target_prompt.display = False
+        self.screen.set_focus(self)  # at once: the next key is the pane's again
+
+    def cancel_edit(self) -> None:
+        """Esc (the app's): close the typed-target line, what was typed is dropped."""
+        if self.target_prompt.display:
+            self.target_prompt.box.value = ""
+            self.close_target_prompt()
+
+    def action_cycle_step(self) -> None:
+        self.session.cycle_step()
+
+    def action_cycle_branch(self) -> None:
+        self.session.cycle_branch()
+
+    def action_home(self) -> None:
+        self.session.home()
+
+    def action_implement(self) -> None:
+        self.session.implement()
+
+    def action_live_link(self) -> None:
+        self.session.toggle_live_link()
+
+    def action_read_arm(self) -> None:
+        self.session.read_from_arm()
+
+    def action_record(self) -> None:
+        self.session.record_waypoint()
+
+    def action_triads(self) -> None:
+        self.session.toggle_triads()
+
+    def action_cycle_layout(self) -> None:
+        i = VIEW_LAYOUTS.index(self.layout_name)
+        self.set_layout(VIEW_LAYOUTS[(i + 1) % len(VIEW_LAYOUTS)])
+
+    def set_layout(self, name: str) -> None:
+        """Show all four views, or only one of them, as large as the pane allows."""
+        self.layout_name = name
+        for kind, view in self.views.items():
+            view.display = name in ("all", kind)
+        top, bottom = self.query(".view-row")
+        top.display = name in ("all", "lateral", "front")
+        bottom.display = name in ("all", "top", "iso")
+
+    def action_turn(self, d_azimuth: float, d_elevation: float) -> None:
+        self.iso = self.iso.turned(d_azimuth, d_elevation)
+        self.sync()
