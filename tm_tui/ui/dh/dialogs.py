@@ -7,11 +7,11 @@ from dataclasses import dataclass
 from textual.app import ComposeResult
 from textual.binding import Binding
 from textual.containers import Vertical
-from textual.screen import ModalScreen
 from textual.widgets import Input, Label, OptionList
 from textual.widgets.option_list import Option
 
 from tm_tui.core.presets import PRESETS, load_preset
+from tm_tui.ui.widgets.dialogs import Dialog
 from tm_tui.ui.widgets.prompt import PromptInput
 
 
@@ -24,21 +24,12 @@ class OpenChoice:
     frames: int = 0
 
 
-class DHOpenScreen(ModalScreen[OpenChoice | None]):
+class DHOpenScreen(Dialog[OpenChoice | None]):
     """Pick a built-in arm, an empty table, or type a file path. Escape cancels."""
 
     DEFAULT_CSS = """
-    DHOpenScreen {
-        align: center middle;
-    }
     DHOpenScreen > Vertical {
         width: 64;
-        max-width: 100%;
-        height: auto;
-        max-height: 100%;
-        border: round $accent;
-        background: $panel;
-        padding: 0 1;
     }
     DHOpenScreen OptionList, DHOpenScreen OptionList:focus {
         height: auto;
@@ -52,9 +43,6 @@ class DHOpenScreen(ModalScreen[OpenChoice | None]):
         height: 1;
         padding: 0 1;
         background: $boost;
-    }
-    DHOpenScreen .dh-hint {
-        color: $text-muted;
     }
     """
 
@@ -76,7 +64,7 @@ class DHOpenScreen(ModalScreen[OpenChoice | None]):
         with Vertical():
             yield Label("[b]Open a D-H table[/b]")
             yield OptionList(*options, id="dh-open-list")
-            yield Label("or type a D-H table file and press Enter:", classes="dh-hint")
+            yield Label("or type a D-H table file and press Enter:", classes="dialog-hint")
             yield PromptInput(placeholder="programs/dh/teachmover.toml", id="dh-open-path")
 
     def on_option_list_option_selected(self, event: OptionList.OptionSelected) -> None:

@@ -12,36 +12,41 @@ from textual import work
 from textual.app import ComposeResult
 from textual.binding import Binding
 from textual.containers import Horizontal, Vertical
-from textual.screen import ModalScreen
+from textual.screen import ScreenResultType
 from textual.widgets import Button, Input, Label, OptionList, Select, Static
 from textual.widgets.option_list import Option
 
 from tm_tui.core.baud import baud_rates
 from tm_tui.protocol.link import PARITIES, LineSettings
 from tm_tui.ui.serial.commands import Blocked
+from tm_tui.ui.widgets.dialogs import Dialog
 from tm_tui.ui.widgets.prompt import PromptInput, TypeAhead
 
 VIRTUAL = "virtual"  # the option id of the built-in virtual arm
 
-_DIALOG_CSS = """
-{name} {{ align: center middle; }}
-{name} > Vertical {{
-    width: 76;
-    max-width: 96%;
-    height: auto;
-    max-height: 96%;
-    border: round $accent;
-    border-title-color: $accent;
-    border-title-style: bold;
-    background: $surface;
-    padding: 0 1;
-}}
-{name} .dialog-text {{ margin-bottom: 1; }}
-{name} .dialog-error {{ color: $error; height: auto; }}
-{name} .dialog-buttons {{ height: 1; margin-top: 1; align-horizontal: right; }}
-{name} .dialog-buttons Button {{ margin-left: 2; }}
-{name} Input {{ background: $boost; }}
-"""
+
+class SerialDialog(Dialog[ScreenResultType]):
+    """The Serial pane's dialogs: a little inside the screen's edge, on the surface colour,
+    with a row of buttons; the rest of their look is every dialog's (``Dialog``)."""
+
+    DEFAULT_CSS = """
+    SerialDialog > Vertical {
+        max-width: 96%;
+        max-height: 96%;
+        background: $surface;
+    }
+    SerialDialog .dialog-buttons {
+        height: 1;
+        margin-top: 1;
+        align-horizontal: right;
+    }
+    SerialDialog .dialog-buttons Button {
+        margin-left: 2;
+    }
+    SerialDialog Input {
+        background: $boost;
+    }
+    """
 
 
 @dataclass(frozen=True)
@@ -70,12 +75,10 @@ def scan_ports() -> list[tuple[str, str]]:
     return sorted(found)
 
 
-class PortPickerScreen(ModalScreen[PortChoice | None]):
+class PortPickerScreen(SerialDialog[PortChoice | None]):
     """Pick the virtual arm, a port pyserial finds, or type a path; baud and framing."""
 
-    DEFAULT_CSS = (
-        _DIALOG_CSS.format(name="PortPickerScreen")
-        + """
+    DEFAULT_CSS = """
     PortPickerScreen OptionList { height: auto; max-height: 8; margin-bottom: 1; }
     PortPickerScreen #port-path { margin-bottom: 1; }
     PortPickerScreen .settings { height: 1; }
@@ -86,7 +89,6 @@ class PortPickerScreen(ModalScreen[PortChoice | None]):
     PortPickerScreen #port-parity { width: 9; }
     PortPickerScreen #port-stopbits { width: 7; }
     """
-    )
 
     BINDINGS = [
         Binding("ctrl+r", "rescan", "rescan ports", id="port.rescan"),
@@ -250,18 +252,15 @@ class PortPickerScreen(ModalScreen[PortChoice | None]):
             self.dismiss(None)
 
 
-class ConfirmOverrideScreen(TypeAhead, ModalScreen[bool]):
+class ConfirmOverrideScreen(TypeAhead, SerialDialog[bool]):
     """A move the safety check refused: send it anyway only if the user types ``yes``."""
 
-    DEFAULT_CSS = (
-        _DIALOG_CSS.format(name="ConfirmOverrideScreen")
-        + """
+    DEFAULT_CSS = """
     ConfirmOverrideScreen > Vertical { border: heavy $error; border-title-color: $error; }
     ConfirmOverrideScreen #override-command { text-style: bold; }
     ConfirmOverrideScreen #override-reason { color: $error; margin-bottom: 1; }
     ConfirmOverrideScreen #override-answer { background: $boost; }
     """
-    )
 
     def __init__(self, blocked: Blocked, details: Sequence[str] = ()) -> None:
         super().__init__()
@@ -293,10 +292,8 @@ class ConfirmOverrideScreen(TypeAhead, ModalScreen[bool]):
         self.dismiss(event.value.strip().lower() == "yes")
 
 
-class PromptScreen(TypeAhead, ModalScreen[str | None]):
+class PromptScreen(TypeAhead, SerialDialog[str | None]):
     """One line of input with a check: ``check(value)`` returns an error text or None."""
-
-    DEFAULT_CSS = _DIALOG_CSS.format(name="PromptScreen")
 
     def __init__(
         self,

@@ -16,39 +16,74 @@ from rich.text import Text
 from textual.app import ComposeResult
 from textual.binding import Binding
 from textual.containers import Vertical
-from textual.screen import ModalScreen
+from textual.screen import ModalScreen, ScreenResultType
 from textual.widgets import Input, OptionList, Static
 from textual.widgets.option_list import Option
 
 from tm_tui.core.journal import Recovery
 from tm_tui.ui.widgets.prompt import PromptInput, TypeAhead
 
-DIALOG_CSS = """
-{name} {{
-    align: center middle;
-}}
-{name} > Vertical {{
-    width: 76;
-    max-width: 100%;
-    height: auto;
-    max-height: 100%;
-    border: round $accent;
-    background: $panel;
-    padding: 0 1;
-}}
-{name} .dialog-title {{
-    text-style: bold;
-}}
-{name} .dialog-hint {{
-    color: $text-muted;
-}}
-{name} .dialog-error {{
-    color: $error;
-}}
-{name} Input {{
-    margin: 0;
-}}
-"""
+
+class Dialog(ModalScreen[ScreenResultType]):
+    """A box in the middle of the screen: every dialog's look, written once. A dialog composes
+    one ``Vertical`` and gives its lines the classes below; its own ``DEFAULT_CSS`` adds only
+    what differs (a narrower box, a list's height), and wins over these rules where both speak.
+    """
+
+    DEFAULT_CSS = """
+    Dialog {
+        align: center middle;
+    }
+    Dialog > Vertical {
+        width: 76;
+        max-width: 100%;
+        height: auto;
+        max-height: 100%;
+        border: round $accent;
+        border-title-color: $accent;
+        border-title-style: bold;
+        background: $panel;
+        padding: 0 1;
+    }
+    Dialog .dialog-title {
+        text-style: bold;
+    }
+    Dialog .dialog-hint {
+        color: $text-muted;
+    }
+    Dialog .dialog-text {
+        margin-bottom: 1;
+    }
+    Dialog .dialog-error {
+        color: $error;
+        height: auto;
+    }
+    Dialog Input {
+        margin: 0;
+    }
+    """
+
+
+class Page(ModalScreen[None]):
+    """A page to read over the app (help, the message history): one scrolling box that a
+    subclass sizes; its keys close it (``close``)."""
+
+    DEFAULT_CSS = """
+    Page {
+        align: center middle;
+    }
+    Page > VerticalScroll {
+        height: 90%;
+        border: round $accent;
+        border-title-align: left;
+        background: $surface;
+        padding: 0 1;
+    }
+    """
+
+    def action_close(self) -> None:
+        self.dismiss(None)
+
 
 MAX_LISTED = 8  # completions shown under the path
 
@@ -86,12 +121,11 @@ def common_prefix(items: Sequence[str]) -> str:
     return os.path.commonprefix(list(items)) if items else ""
 
 
-class PathScreen(TypeAhead, ModalScreen["Path | None"]):
+class PathScreen(TypeAhead, Dialog["Path | None"]):
     """Type a path (Tab completes what is typed, the matches show below); Enter asks
     ``check(path)``: None accepts it (the dialog closes with the path), a text is why not
     (shown; it stays open). The default path is selected: typing replaces it."""
 
-    DEFAULT_CSS = DIALOG_CSS.format(name="PathScreen")
     BINDINGS = [
         Binding("tab", "complete", "complete", show=False, id="path.complete"),
     ]
@@ -168,11 +202,9 @@ class PathScreen(TypeAhead, ModalScreen["Path | None"]):
         self.dismiss(path)
 
 
-class AskScreen(TypeAhead, ModalScreen["str | None"]):
+class AskScreen(TypeAhead, Dialog["str | None"]):
     """One line of text (a name, a number); Enter asks ``check(text)``: None accepts it (the
     dialog closes with the text), a text is why not (shown; it stays open)."""
-
-    DEFAULT_CSS = DIALOG_CSS.format(name="AskScreen")
 
     def __init__(
         self,
@@ -217,10 +249,8 @@ class Choice:
     result: str  # what the dialog returns
 
 
-class ConfirmScreen(ModalScreen["str | None"]):
+class ConfirmScreen(Dialog["str | None"]):
     """A question with a few keyed answers (Esc cancels, returning nothing)."""
-
-    DEFAULT_CSS = DIALOG_CSS.format(name="ConfirmScreen")
 
     def __init__(self, title: str, body: Text | str, choices: Sequence[Choice]) -> None:
         super().__init__()
@@ -252,15 +282,13 @@ def _key_name(key: str) -> str:
     return {"enter": "Enter", "space": "Space"}.get(key, key)
 
 
-class RecoveryScreen(ModalScreen["Recovery | None"]):
+class RecoveryScreen(Dialog["Recovery | None"]):
     """Unsaved work crashed sessions left: restore one, discard one (press d twice), or later.
 
     Returns the ``Recovery`` to restore, or nothing (later: the journals stay, and are offered
     again at the next start and by ``tm-tui recover``)."""
 
-    DEFAULT_CSS = (
-        DIALOG_CSS.format(name="RecoveryScreen")
-        + """
+    DEFAULT_CSS = """
     RecoveryScreen OptionList {
         height: auto;
         max-height: 12;
@@ -268,7 +296,6 @@ class RecoveryScreen(ModalScreen["Recovery | None"]):
         padding: 0;
     }
     """
-    )
     BINDINGS = [
         Binding("r", "restore", "restore", id="recover.restore"),
         Binding("d", "discard", "discard", id="recover.discard"),

@@ -10,8 +10,9 @@ from rich.text import Text
 from textual.app import ComposeResult
 from textual.binding import Binding, BindingType
 from textual.containers import VerticalScroll
-from textual.screen import ModalScreen
 from textual.widgets import Static
+
+from tm_tui.ui.widgets.dialogs import Page
 
 INTRO = (
     "Jog the model arm with the keys below; the views show it from the side (lateral r-z, in "
@@ -44,23 +45,15 @@ def key_text(app, binding: Binding) -> str:
     return " ".join(app.get_key_display(Binding(k, binding.action)) for k in keys)
 
 
-class HelpScreen(ModalScreen[None]):
+class HelpScreen(Page):
     """Every key, grouped by where it works. Esc, F1 or q closes it."""
 
     BINDINGS = [
-        Binding("escape,f1,q", "dismiss_help", "close help", id="help.close"),
+        Binding("escape,f1,q", "close", "close help", id="help.close"),
     ]
 
     DEFAULT_CSS = """
-    HelpScreen { align: center middle; }
-    HelpScreen > VerticalScroll {
-        width: 90%;
-        max-width: 100;
-        height: 90%;
-        border: round $accent;
-        background: $surface;
-        padding: 0 1;
-    }
+    HelpScreen > VerticalScroll { width: 90%; max-width: 100; }
     """
 
     def __init__(self, sections: Sequence[tuple[str, Sequence[BindingType]]]) -> None:
@@ -97,6 +90,3 @@ class HelpScreen(ModalScreen[None]):
                     style="dim",
                 )
             )
-
-    def action_dismiss_help(self) -> None:
-        self.dismiss(None)

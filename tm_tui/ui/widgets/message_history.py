@@ -6,9 +6,9 @@ from rich.text import Text
 from textual.app import ComposeResult
 from textual.binding import Binding
 from textual.containers import VerticalScroll
-from textual.screen import ModalScreen
 from textual.widgets import Static
 
+from tm_tui.ui.widgets.dialogs import Page
 from tm_tui.workbench.message_log import MessageLog
 
 LEVEL_STYLES = {"info": "", "warning": "yellow", "error": "bold red"}
@@ -30,7 +30,7 @@ def history_text(log: MessageLog) -> Text:
     return out
 
 
-class MessageHistoryScreen(ModalScreen[None]):
+class MessageHistoryScreen(Page):
     """The last messages in full. F6, q or Esc closes it."""
 
     BINDINGS = [
@@ -38,16 +38,7 @@ class MessageHistoryScreen(ModalScreen[None]):
     ]
 
     DEFAULT_CSS = """
-    MessageHistoryScreen { align: center middle; }
-    MessageHistoryScreen > VerticalScroll {
-        width: 96%;
-        max-width: 120;
-        height: 90%;
-        border: round $accent;
-        border-title-align: left;
-        background: $surface;
-        padding: 0 1;
-    }
+    MessageHistoryScreen > VerticalScroll { width: 96%; max-width: 120; }
     """
 
     def __init__(self, log: MessageLog) -> None:
@@ -62,6 +53,3 @@ class MessageHistoryScreen(ModalScreen[None]):
 
     def on_mount(self) -> None:
         self.query_one(VerticalScroll).scroll_end(animate=False)
-
-    def action_close(self) -> None:
-        self.dismiss(None)
