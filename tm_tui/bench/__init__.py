@@ -18,10 +18,11 @@ class Figure:
     unit: str
     target: float | None = None
     higher_is_better: bool = False
+    skipped: str = ""  # why it could not be measured here (the value is then NaN)
 
     @property
     def meets_target(self) -> bool | None:
-        if self.target is None:
+        if self.target is None or self.skipped:
             return None
         return self.value >= self.target if self.higher_is_better else self.value <= self.target
 

@@ -79,15 +79,15 @@ async def _view_figures(quick: bool) -> list[Figure]:
         await pilot.pause()
         pane = app.query_one(SerialPane)
         for kind, data, ts in _conversation(SCROLLBACK):
-            pane.console.feed(kind, data, ts)
-        pane._lines_added()
+            pane.hear(kind, data, ts)  # as the link's listener would
+        pane.drain()
         await pilot.pause()
         view = pane.view
         view.scroll_to(y=SCROLLBACK // 2, animate=False, immediate=True)
         rows = view.scrollable_content_region.height
 
         def draw_screen() -> None:
-            view._cache.clear()  # every row rendered afresh, as after a page jump
+            view.forget_drawn_rows()  # every row rendered afresh, as after a page jump
             for y in range(rows):
                 view.render_line(y)
 
@@ -110,7 +110,7 @@ async def _view_figures(quick: bool) -> list[Figure]:
 
         def link_thread() -> None:
             for kind, data, ts in burst:
-                pane._on_wire(kind, data, ts)
+                pane.hear(kind, data, ts)
 
         threading.Thread(target=link_thread).start()
         while pane.console.total < LINES + 1:

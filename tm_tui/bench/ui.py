@@ -1,25 +1,24 @@
 """UI figures: redraw of every view at 160x50, key press to updated screen, start to first
-frame, resident memory and idle CPU of a real ``tm-tui`` in a pseudo-terminal."""
+frame, resident memory and idle CPU of a real ``tm-tui`` in a pseudo-terminal.
+
+The app is driven through its public names only (the session, the panes' views, Textual's
+public API), so a refactor inside the UI does not break the benchmark. The pseudo-terminal
+figures need POSIX (``pty``, ``termios``, ``/proc``): elsewhere (Windows) they are reported as
+skipped, and the modules that only POSIX has are imported only where they are used.
+"""
 
 from __future__ import annotations
 
 import asyncio
-import fcntl
 import os
-import pty
-import select
 import statistics
-import struct
 import subprocess
 import sys
 import tempfile
-import termios
 import time
 from pathlib import Path
 
 from tm_tui.bench import Figure, median_time
-
-FIRST_FRAME_ENV = "TM_TUI_FIRST_FRAME_FILE"
 
 # Each tab and the key that shows it, as an xterm sends it: idle CPU is measured on every tab
 # in turn (a focused text box, a chart or a log can each keep a timer alive on its own tab).
@@ -33,8 +32,21 @@ TABS = (
 
 def run(quick: bool = False) -> list[Figure]:
     figures = asyncio.run(_headless(quick))
-    figures += _real_terminal(quick)
+    why_not = pty_missing()
+    if why_not:
+        figures.append(Figure("tm-tui in a pseudo-terminal", float("nan"), "", skipped=why_not))
+    else:
+        figures += _real_terminal(quick)
     return figures
+
+
+def pty_missing() -> str:
+    """Why the pseudo-terminal figures cannot be measured here ("" when they can)."""
+    if os.name != "posix":
+        return "needs a POSIX pseudo-terminal (not on Windows)"
+    if not Path("/proc/self/stat").is_file():
+        return "needs /proc for memory and CPU (Linux)"
+    return ""
 
 
 async def _headless(quick: bool) -> list[Figure]:
@@ -77,35 +89,33 @@ async def _headless(quick: bool) -> list[Figure]:
 
 
 async def _key_latency(app, quick: bool) -> float:
-    """Median time from a key event to the end of the frame that shows its effect, including
-    the encoding of that frame for the terminal (headless Textual skips only the write)."""
+    """Median time from a key event to the end of the screen refresh that shows its effect:
+    the key goes to the app as a terminal's key would; when the session hears of the jog, a
+    callback is asked for after the next refresh (Textual's ``call_after_refresh``)."""
     from textual import events
-    from textual._compositor import CompositorUpdate
 
     frames: list[float] = []
-    original = app._display
 
-    def display(screen, renderable) -> None:
-        original(screen, renderable)
-        if isinstance(renderable, CompositorUpdate):
-            renderable.render_segments(app.console)
-            frames.append(time.perf_counter())
+    def changed(_topics) -> None:
+        app.call_after_refresh(lambda: frames.append(time.perf_counter()))
 
-    app._display = display
+    unsubscribe = app.session.subscribe(changed)
     latencies = []
     n = 8 if quick else 30
-    for i in range(n):
-        await asyncio.sleep(0.05)  # about key-repeat pace
-        frames.clear()
-        key = "x" if i % 2 == 0 else "X"
-        t0 = time.perf_counter()
-        app._driver.send_message(events.Key(key, key))
-        deadline = t0 + 1.0
-        while not frames and time.perf_counter() < deadline:
-            await asyncio.sleep(0.0005)
-        if frames:
-            latencies.append(frames[0] - t0)
-    app._display = original
+    try:
+        for i in range(n):
+            await asyncio.sleep(0.05)  # about key-repeat pace
+            frames.clear()
+            key = "x" if i % 2 == 0 else "X"
+            t0 = time.perf_counter()
+            app.post_message(events.Key(key, key))
+            deadline = t0 + 1.0
+            while not frames and time.perf_counter() < deadline:
+                await asyncio.sleep(0.0005)
+            if frames:
+                latencies.append(frames[0] - t0)
+    finally:
+        unsubscribe()
     return statistics.median(latencies) * 1e3 if latencies else float("nan")
 
 
@@ -132,7 +142,14 @@ def _one_start(
     idle_seconds: float, measure_idle: bool
 ) -> tuple[float, float, dict[str, float] | None]:
     """Start to first frame (s), resident memory (MB) and, if ``measure_idle``, the CPU (%) of
-    ``idle_seconds`` left alone on each tab, by tab name."""
+    ``idle_seconds`` left alone on each tab, by tab name. POSIX only (see ``pty_missing``)."""
+    import fcntl
+    import pty
+    import struct
+    import termios
+
+    from tm_tui.ui.app import FIRST_FRAME_ENV
+
     root = Path(__file__).resolve().parents[2]
     with tempfile.TemporaryDirectory() as tmp:
         marker = Path(tmp) / "first-frame"
@@ -182,6 +199,8 @@ def _one_start(
 
 def _drain(fd: int, seconds: float) -> None:
     """Read (and drop) what the app writes for ``seconds``, as a terminal would."""
+    import select
+
     end = time.monotonic() + seconds
     while (left := end - time.monotonic()) > 0:
         r, _, _ = select.select([fd], [], [], left)

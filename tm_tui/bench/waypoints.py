@@ -70,7 +70,7 @@ async def _headless(quick: bool) -> list[Figure]:
 
         def frame() -> None:
             pb.t = next(times) % pb.timeline.duration
-            pane._show_frame()
+            pane.show_frame()
             view.draw()  # the pane's 3D view (the Command pane's are hidden meanwhile)
 
         t = median_time(frame, number=n * 2, repeat=r)

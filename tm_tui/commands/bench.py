@@ -54,10 +54,11 @@ def run(args: argparse.Namespace) -> int:
                 {
                     "suite": s,
                     "name": f.name,
-                    "value": f.value,
+                    "value": None if f.skipped else f.value,
                     "unit": f.unit,
                     "target": f.target_text or None,
                     "meets_target": f.meets_target,
+                    "skipped": f.skipped or None,
                 }
                 for s, f in rows
             ],
@@ -81,9 +82,9 @@ def run(args: argparse.Namespace) -> int:
     ):
         table.add_column(col, justify=just)
     for suite, f in rows:
-        value = number_text(f.value)
         verdict = {True: "[green]ok[/]", False: "[red]miss[/]", None: ""}[f.meets_target]
-        table.add_row(suite, f.name, f"{value} {f.unit}", f.target_text, verdict)
+        measured = f"skipped: {f.skipped}" if f.skipped else f"{number_text(f.value)} {f.unit}"
+        table.add_row(suite, f.name, measured, f.target_text, verdict)
     console = Console(highlight=False)
     if not console.is_terminal:
         console.width = max(console.width, 110)  # a log or a closing note: keep rows on one line

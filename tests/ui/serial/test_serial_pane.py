@@ -245,8 +245,8 @@ async def test_ten_thousand_lines_scroll_back_and_arrive_coalesced():
 
         def link_thread():  # what the link's listener does, from the link's thread
             for i in range(5000):
-                pane._on_wire(TX, f"@STEP 240,{i},0,0,0,0,0\r".encode(), NOON + i)
-                pane._on_wire(RX, b"1\r", NOON + i + 0.5)
+                pane.hear(TX, f"@STEP 240,{i},0,0,0,0,0\r".encode(), NOON + i)
+                pane.hear(RX, b"1\r", NOON + i + 0.5)
 
         t = threading.Thread(target=link_thread)
         t.start()
@@ -265,7 +265,7 @@ async def test_ten_thousand_lines_scroll_back_and_arrive_coalesced():
         assert "line 1, 12:00:00.000 → @STEP 240,0,0" in str(
             pane.query_one("#serial-info").render()
         )
-        pane._on_wire(RX, b"1\r", NOON + 6000)  # a new line does not pull the view away
+        pane.hear(RX, b"1\r", NOON + 6000)  # a new line does not pull the view away
         await until(pilot, lambda: len(pane.console) == 10_001)
         assert view.scroll_y == 0 and not view.follow
         await pilot.press("end")

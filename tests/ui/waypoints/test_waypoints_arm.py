@@ -112,7 +112,7 @@ async def test_one_run_time_estimate_everywhere_it_is_shown(capsys):
         await pilot.press("m")  # the animation: the same figure, and its clock ends on it
         assert f"({want} on the arm)" in s.message.text
         pane.playback.t = pane.playback.timeline.duration
-        pane._show_frame()
+        pane.show_frame()
         assert f"{want} of {want}" in pane.query_one("#wp-bar").render().plain
     assert main(["check", str(EXAMPLE)]) in (0, 1)
     assert f"run time about {want} " in capsys.readouterr().out

@@ -217,7 +217,7 @@ async def test_animation_follows_the_timeline_with_progress_pause_step_and_esc()
         # half-way through the move to waypoint 3 (index 2), without waiting for the clock
         t = (timeline.waypoint_times[1] + timeline.waypoint_times[2]) / 2
         pb.t = t
-        pane._show_frame()
+        pane.show_frame()
         frame = timeline.at(t)
         assert s.q_deg == pytest.approx(frame.q_deg, abs=1e-6)
         assert pane.grid._highlight == 2 and "▶3" in pane.grid.rows["2"].label.plain

@@ -38,7 +38,7 @@ def test_waypoints_pane_paused_mid_animation(snap_compare):
         await pilot.press("m", "space")  # animate, pause
         pb = pane.playback
         pb.t = (pb.timeline.waypoint_times[3] + pb.timeline.waypoint_times[4]) / 2
-        pane._show_frame()
+        pane.show_frame()
         await pilot.pause()
 
     assert snap_compare(example_app(), terminal_size=(80, 24), run_before=paused)

@@ -256,7 +256,7 @@ class SerialPane(Vertical, can_focus=True):
     def on_unmount(self) -> None:
         self._unsubscribe()
         if self._hooked is not None:
-            self._hooked.remove_listener(self._on_wire)
+            self._hooked.remove_listener(self.hear)
         if self.console is not None:
             self.console.stop_file("the app closed")
 
@@ -284,12 +284,13 @@ class SerialPane(Vertical, can_focus=True):
         ctl = self.controller
         if ctl is not None and ctl is not self._hooked:
             if self._hooked is not None:
-                self._hooked.remove_listener(self._on_wire)
-            ctl.add_listener(self._on_wire)
+                self._hooked.remove_listener(self.hear)
+            ctl.add_listener(self.hear)
             self._hooked = ctl
 
-    def _on_wire(self, direction: str, data: bytes, ts: float) -> None:
-        """On the link's thread: hand the bytes over; wake the pane once per batch."""
+    def hear(self, direction: str, data: bytes, ts: float) -> None:
+        """The link's listener, on the link's thread: hand the bytes over; wake the pane once
+        per batch (the pane drains them on the UI thread)."""
         if self.inbox.push((direction, data, ts)):
             self.post_message(self.Wake())
 

@@ -170,6 +170,10 @@ class ConsoleView(ScrollView, can_focus=True):
 
     def notify_style_update(self) -> None:
         super().notify_style_update()
+        self.forget_drawn_rows()
+
+    def forget_drawn_rows(self) -> None:
+        """Draw every row afresh next time (the styles changed; or a benchmark of a page jump)."""
         self._cache.clear()
 
     def render_line(self, y: int) -> Strip:

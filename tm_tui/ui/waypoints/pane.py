@@ -702,7 +702,7 @@ class WaypointsPane(ProgramFiles, ArmRuns, Widget):
         if s.live_link:  # an animation moves the model only: the arm must not follow it
             s.set_live_link(False)
         self._start_timer()
-        self._show_frame()
+        self.show_frame()
         where = "from waypoint " + str(start + 1) if start else "the whole program"
         secs = program_seconds(s.profile, program, start)
         self.say(
@@ -730,11 +730,13 @@ class WaypointsPane(ProgramFiles, ArmRuns, Widget):
         now = time.monotonic()
         pb.advance(now - self._last_tick)
         self._last_tick = now
-        self._show_frame()
+        self.show_frame()
         if pb.done:
             self._end_animation(f"animation done: the model is at waypoint {pb.row() + 1}")
 
-    def _show_frame(self) -> None:
+    def show_frame(self) -> None:
+        """Show the animation where its clock is: the model's pose, the progress line, the
+        highlighted row."""
         pb = self.playback
         if pb is None:
             return
@@ -775,7 +777,7 @@ class WaypointsPane(ProgramFiles, ArmRuns, Widget):
             self._start_timer()
         else:
             self._stop_timer()  # paused: no timer, no CPU
-        self._show_frame()
+        self.show_frame()
 
     def action_step(self) -> None:
         if self.playback is None:
@@ -784,7 +786,7 @@ class WaypointsPane(ProgramFiles, ArmRuns, Widget):
                 return
         self._stop_timer()
         self.playback.step()
-        self._show_frame()
+        self.show_frame()
 
     def action_stop_animation(self) -> None:
         if self.playback is None:
@@ -800,7 +802,7 @@ class WaypointsPane(ProgramFiles, ArmRuns, Widget):
         self.say(f"animations play at {self._rate:g}x the arm's speed")
         if self.playback is not None:
             self.playback.rate = self._rate
-            self._show_frame()
+            self.show_frame()
 
     def _stopped(self) -> None:
         """The app's Esc: an animation ends where it is (a run ends in the controller)."""
