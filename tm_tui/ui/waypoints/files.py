@@ -2,21 +2,43 @@
 default speed, the recovery offer at start (programs and D-H tables), and the program as
 unsaved work (the questions themselves are in ``widgets.unsaved_work``, shared with D-H Assist).
 
-Mixed into ``WaypointsPane`` (it uses the pane's session, grid and messages). The dialogs are
-in ``widgets.dialogs``; the program, its file and its journal in the session.
+Mixed into ``WaypointsPane``: what it needs from the pane is declared at the top of the class
+(``tests/ui/waypoints/test_mixins.py`` checks nothing else is used, and that the pane's
+``__init__`` sets each of them). The dialogs are in ``widgets.dialogs``; the program, its file
+and its journal in the session.
 """
 
 from __future__ import annotations
 
 from dataclasses import replace
 from pathlib import Path
+from typing import TYPE_CHECKING, Any
 
 from tm_tui.core.errors import TmTuiError
 from tm_tui.ui.waypoints.runs import explain
 
+if TYPE_CHECKING:
+    from textual.app import App
+
+    from tm_tui.core.safety import ProgramReport
+    from tm_tui.workbench.session import Session
+
 
 class ProgramFiles:
     """What the pane does with files and journals."""
+
+    # --- what it needs from the pane (WaypointsPane sets or defines each of these) -----------
+    app: App[Any]
+    session: Session
+    report: ProgramReport | None  # the program's safety check, from the pane's last sync
+    _select: int | None  # the row to select after the next sync
+    _overwrite_ok: Path | None  # a file Save as was told twice it may overwrite
+
+    if TYPE_CHECKING:
+
+        def say(self, text: str, level: str = "info") -> None: ...
+        def _busy(self, what: str) -> bool: ...
+        def _sync(self, force: bool = False) -> None: ...
 
     def action_new(self) -> None:
         self._unless_unsaved("start a new program", self.session.new_program)
@@ -149,7 +171,7 @@ class ProgramFiles:
 
         own = self.session.editor.path
         same = own is not None and path.resolve() == own.resolve()
-        confirmed = getattr(self, "_overwrite_ok", None) == path
+        confirmed = self._overwrite_ok == path
         if path.exists() and not same and not confirmed:
             self._overwrite_ok = path
             return f"{path.name} exists: press Enter again to replace it"

@@ -222,11 +222,13 @@ class WaypointsPane(ProgramFiles, ArmRuns, Widget):
         super().__init__(id=id)
         self.session: Session | None = None
         self.grid: WaypointGrid | None = None
-        self.playback = None  # a ui.playback.Playback while animating
+        self.playback = None  # a workbench.playback.Playback while animating
         self._timer: Timer | None = None
         self._last_tick = 0.0
         self.job: str | None = None  # "run", "download" or "stored" while the arm works
         self.job_row: int | None = None
+        self._run_rows: list[Waypoint] = []  # an online run's rows (ArmRuns)
+        self._overwrite_ok = None  # a path Save as may overwrite, once confirmed (ProgramFiles)
         self._program = None  # the program the grid shows
         self._cells: list = []  # its cells, by row and column key
         self.statuses: list[RowStatus] = []

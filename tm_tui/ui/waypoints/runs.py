@@ -1,20 +1,30 @@
 """The Waypoints pane's runs on the arm: implement the entire sequence online, Save to
 TeachMover (download and read back), run the stored program.
 
-Mixed into ``WaypointsPane`` (it uses the pane's session, grid, progress line and messages).
-Every run goes through the app's controller, one job at a time on its lane; progress and the
-outcome come back on the UI thread. The app's Esc sets the controller's cancel event, which ends
-an online run before its next move.
+Mixed into ``WaypointsPane``: what it needs from the pane is declared at the top of the class
+(``tests/ui/waypoints/test_mixins.py`` checks nothing else is used, and that the pane's
+``__init__`` sets each of them). Every run goes through the app's controller, one job at a
+time on its lane; progress and the outcome come back on the UI thread. The app's Esc sets the
+controller's cancel event, which ends an online run before its next move.
 """
 
 from __future__ import annotations
 
 from dataclasses import replace
+from typing import TYPE_CHECKING, Any
 
 from rich.text import Text
 
 from tm_tui.core.plan import format_seconds, program_seconds
 from tm_tui.workbench.session import PICK_PORT
+
+if TYPE_CHECKING:
+    from textual.app import App
+
+    from tm_tui.core.program import Waypoint
+    from tm_tui.core.safety import ProgramReport, SafetyResult
+    from tm_tui.ui.waypoints.grid import WaypointGrid
+    from tm_tui.workbench.session import Session
 
 JOB_WORDS = {
     "run": "running the program",
@@ -25,6 +35,25 @@ JOB_WORDS = {
 
 class ArmRuns:
     """What the pane does with the arm."""
+
+    # --- what it needs from the pane (WaypointsPane sets or defines each of these) -----------
+    app: App[Any]
+    session: Session
+    grid: WaypointGrid | None
+    report: ProgramReport | None  # the program's safety check, from the pane's last sync
+    loop: SafetyResult | None  # the move from the last waypoint back home
+    job: str | None  # "run", "download" or "stored" while the arm works (JOB_WORDS)
+    job_row: int | None  # the row the arm is at or moving to
+    _run_rows: list[Waypoint]  # an online run's rows, speeds resolved (set as the run starts)
+
+    if TYPE_CHECKING:
+
+        def say(self, text: str, level: str = "info") -> None: ...
+        def _busy(self, what: str) -> bool: ...
+        def _sync(self, force: bool = False) -> None: ...
+        def _progress(self, fraction: float | None, text: str) -> None: ...
+        def _hide_progress(self) -> None: ...
+        def _end_animation_quietly(self) -> None: ...
 
     def _controller(self, what: str):
         ctl = getattr(self.app, "controller", None)
@@ -90,7 +119,6 @@ class ArmRuns:
         rows = self._rows()
         self.job, self.job_row = "run", 0
         self._run_rows = rows
-        self._run_total = len(rows)
         self._sync()
         self._progress(0.0, f"going home (move 1 of {len(rows)})")
         self.say("running the program on the arm: Esc stops between moves")
