@@ -29,6 +29,7 @@ from textual.widget import Widget
 from textual.widgets import ContentSwitcher, Tab, Tabs
 
 from tm_tui.core.arm import ArmProfile, default_profile
+from tm_tui.ui.bindings import APP_BINDINGS
 from tm_tui.ui.command.pane import CommandPane
 from tm_tui.ui.dh.pane import DHAssistPane
 from tm_tui.ui.header import SessionHeader
@@ -57,48 +58,7 @@ class TmTuiApp(KeysInOrder, App[int]):
     TITLE = "tm-tui"
     HORIZONTAL_BREAKPOINTS = [(0, "-narrow"), (110, "-wide")]
     VERTICAL_BREAKPOINTS = [(0, "-short"), (34, "-tall")]
-    BINDINGS = [
-        Binding(
-            "escape",
-            "emergency_stop",
-            "STOP",
-            show=False,
-            priority=True,
-            id="app.stop",
-            tooltip=(
-                "emergency stop: drop every waiting move, end sequences, live link off, cancel a "
-                "half-typed value; in a dialog with nothing moving it only closes the dialog"
-            ),
-        ),
-        Binding("f1", "help", "help", show=False, id="app.help", tooltip="this help: every key"),
-        Binding(
-            "f6",
-            "messages",
-            "messages",
-            show=False,
-            id="app.messages",
-            tooltip="the message history: the last messages of every pane, each in full",
-        ),
-        *[
-            Binding(
-                key,
-                f"show_tab('{tab}')",
-                f"{title} tab",
-                show=False,
-                id=f"app.tab-{tab}",
-                tooltip=f"show the {title} pane",
-            )
-            for tab, title, key in TABS
-        ],
-        Binding(
-            "q",
-            "quit",
-            "quit",
-            show=False,
-            id="app.quit",
-            tooltip="quit (the arm stays where it is)",
-        ),
-    ]
+    BINDINGS = APP_BINDINGS
 
     def __init__(
         self,

@@ -12,7 +12,6 @@ import math
 from rich.text import Text
 from textual import on
 from textual.app import ComposeResult
-from textual.binding import Binding
 from textual.containers import Horizontal, Vertical
 from textual.events import Click
 from textual.message import Message
@@ -20,6 +19,7 @@ from textual.widget import Widget
 from textual.widgets import Input, Static
 
 from tm_tui.core.typed_target import EXAMPLE, HINT
+from tm_tui.ui.command.bindings import COMMAND_BINDINGS
 from tm_tui.ui.widgets import arm_scene
 from tm_tui.ui.widgets.prompt import SteadyInput
 from tm_tui.ui.widgets.views import ProjectedView, Projection
@@ -29,35 +29,7 @@ from tm_tui.workbench.session import AXES, AXIS_UNITS, GRIP, Session, TargetStat
 JOINT_ROWS = 6  # five joints and the grip
 ROWS = JOINT_ROWS + len(AXES)
 AXIS_KEYS = {"x": "x", "y": "y", "z": "z", "pitch": "p", "roll": "o"}
-
-_JOG = Binding.Group("jog", compact=True)
-_SEL = Binding.Group("select", compact=True)
-_XYZ = Binding.Group("x y z", compact=True)
-_TURN = Binding.Group("turn 3D", compact=True)
 VIEW_LAYOUTS = ("all", "lateral", "front", "top", "iso")
-
-
-def _axis_bindings() -> list[Binding]:
-    """Lower case moves the target + one step along an axis, upper case (shift) moves it -."""
-    out = []
-    for axis, key in AXIS_KEYS.items():
-        unit = AXIS_UNITS[axis]
-        xyz = axis in ("x", "y", "z")
-        for k, sign, word in ((key, 1, "+"), (key.upper(), -1, "-")):
-            out.append(
-                Binding(
-                    k,
-                    f"jog_axis('{axis}', {sign})",
-                    f"{axis} {word}",
-                    show=xyz,
-                    tooltip=f"move the target {word}one step in {axis} ({unit})"
-                    if xyz
-                    else f"turn the hand's {axis} {word}one step ({unit})",
-                    id=f"command.{axis}-{'plus' if sign > 0 else 'minus'}",
-                    group=_XYZ if xyz else None,
-                )
-            )
-    return out
 
 
 class RowSelected(Message):
@@ -250,175 +222,7 @@ class TargetPrompt(Vertical):
 class CommandPane(Widget, can_focus=True):
     """Views, joint and Cartesian panels, gauges; every key the user jogs with."""
 
-    BINDINGS = [
-        Binding(
-            "left,minus",
-            "jog(-1)",
-            "jog -",
-            tooltip="jog the selected row down one step",
-            id="command.jog-minus",
-            group=_JOG,
-        ),
-        Binding(
-            "right,plus,equals_sign",
-            "jog(1)",
-            "jog +",
-            tooltip="jog the selected row up one step",
-            id="command.jog-plus",
-            group=_JOG,
-        ),
-        Binding(
-            "up,k",
-            "select(-1)",
-            "select up",
-            show=False,
-            tooltip="select the row above (joints, grip, x y z pitch roll)",
-            id="command.select-up",
-        ),
-        Binding(
-            "down,j",
-            "select(1)",
-            "select down",
-            show=False,
-            tooltip="select the row below",
-            id="command.select-down",
-        ),
-        *[
-            Binding(
-                str(i + 1),
-                f"select_row({i})",
-                f"select {name}",
-                show=False,
-                tooltip=f"select the {name} row",
-                id=f"command.select-{name}",
-            )
-            for i, name in enumerate(("trunk", "shoulder", "elbow", "pitch", "roll", "grip"))
-        ],
-        *_axis_bindings(),
-        Binding(
-            "g",
-            "jog_grip(1)",
-            "open grip",
-            show=False,
-            tooltip="open the gripper one step (mm)",
-            id="command.grip-open",
-        ),
-        Binding(
-            "G",
-            "jog_grip(-1)",
-            "close grip",
-            show=False,
-            tooltip="close the gripper one step (mm)",
-            id="command.grip-close",
-        ),
-        Binding(
-            "t",
-            "type_target",
-            "type target",
-            show=False,
-            tooltip="type an exact target on one line: x=300 z=100 pitch=-90, or q2=30 grip=25",
-            id="command.type-target",
-        ),
-        Binding(
-            "s",
-            "cycle_step",
-            "step",
-            tooltip="jog step: fine 0.5, medium 2, coarse 10 (mm, deg)",
-            id="command.step",
-        ),
-        Binding(
-            "h",
-            "home",
-            "home",
-            tooltip="home: every joint 0, gripper closed (model)",
-            id="command.home",
-        ),
-        Binding(
-            "i",
-            "implement",
-            "implement",
-            tooltip="implement the current pose on the arm: read it, check the path, move",
-            id="command.implement",
-        ),
-        Binding(
-            "l",
-            "live_link",
-            "live",
-            tooltip="live link on/off: the arm follows every jog",
-            id="command.live-link",
-        ),
-        Binding(
-            "r",
-            "record",
-            "record",
-            tooltip="record the current pose as a waypoint",
-            id="command.record",
-        ),
-        Binding(
-            "a",
-            "read_arm",
-            "read arm",
-            show=False,
-            tooltip="read from arm: the model takes the arm's actual pose (pendant teaching)",
-            id="command.read-arm",
-        ),
-        Binding(
-            "b",
-            "cycle_branch",
-            "IK branch",
-            show=False,
-            tooltip="switch the IK branch (elbow up / down ...) when another one reaches",
-            id="command.branch",
-        ),
-        Binding(
-            "f",
-            "triads",
-            "frames",
-            show=False,
-            tooltip="show or hide the frame triads (x red, y green, z blue)",
-            id="command.triads",
-        ),
-        Binding(
-            "v",
-            "cycle_layout",
-            "views",
-            show=False,
-            tooltip="views: all four, or one of them large (cycles)",
-            id="command.views",
-        ),
-        Binding(
-            "left_square_bracket",
-            "turn(-15, 0)",
-            "3D left",
-            show=False,
-            tooltip="turn the 3D view left (azimuth -15 deg)",
-            id="command.az-minus",
-        ),
-        Binding(
-            "right_square_bracket",
-            "turn(15, 0)",
-            "3D right",
-            show=False,
-            tooltip="turn the 3D view right (azimuth +15 deg)",
-            id="command.az-plus",
-        ),
-        Binding(
-            "left_curly_bracket",
-            "turn(0, -10)",
-            "3D down",
-            show=False,
-            tooltip="tilt the 3D view down (elevation -10 deg)",
-            id="command.el-minus",
-        ),
-        Binding(
-            "right_curly_bracket",
-            "turn(0, 10)",
-            "3D up",
-            show=False,
-            tooltip="tilt the 3D view up (elevation +10 deg)",
-            id="command.el-plus",
-        ),
-    ]
+    BINDINGS = COMMAND_BINDINGS
 
     def __init__(self, session: Session, *, ascii: bool = False, id: str | None = None):
         super().__init__(id=id)

@@ -20,7 +20,6 @@ from pathlib import Path
 
 from rich.text import Text
 from textual.app import ComposeResult
-from textual.binding import Binding
 from textual.containers import Vertical
 from textual.message import Message
 from textual.suggester import Suggester
@@ -30,6 +29,7 @@ from tm_tui.protocol import commands as cmd
 from tm_tui.protocol.commands import COMMAND_WORDS, CommandLine, parse_command
 from tm_tui.protocol.decode import Decoder, describe_joints
 from tm_tui.protocol.errors import CommandError, LinkTimeoutError
+from tm_tui.ui.serial.bindings import SERIAL_BINDINGS
 from tm_tui.ui.serial.commands import Blocked, Done, StaleCheckError, execute, execute_override
 from tm_tui.ui.serial.dialogs import (
     ConfirmOverrideScreen,
@@ -146,36 +146,10 @@ class History:
         return self.lines[self._pos]
 
 
-def _key(key: str, action: str, what: str, tooltip: str, show: bool = True) -> Binding:
-    name = action.split("(")[0].replace("_", "-")
-    if "(" in action:
-        name += "-back" if "-1" in action else "-on"
-    return Binding(key, action, what, show=show, tooltip=tooltip, id=f"serial.{name}")
-
-
 class SerialPane(Vertical, can_focus=True):
     """The serial console: status, the log, the selected line in full, find, the command line."""
 
-    BINDINGS = [
-        _key("ctrl+o", "pick_port", "port", "choose the port, baud and framing; connect"),
-        _key("ctrl+r", "toggle_connection", "connect", "disconnect, or connect again"),
-        _key("ctrl+t", "cycle_view", "view", "log view: decoded, raw or hex"),
-        _key("ctrl+f", "find", "find", "find in the log (Enter or Up: older, Down: newer)"),
-        _key("ctrl+l", "toggle_log_file", "log file", "start or stop logging to a file"),
-        _key("ctrl+n", "choose_arm", "arm", "which arm on a daisy chain to talk to", False),
-        _key("up", "up_down(-1)", "history", "the previous line sent (find: older match)", False),
-        _key("down", "up_down(1)", "history", "the next line sent (find: newer match)", False),
-        _key("tab", "complete", "complete", "complete the command word (@RE: @READ @RESET)", False),
-        _key("pageup", "page(-1)", "page up", "scroll the log back a page", False),
-        _key(
-            "pagedown",
-            "page(1)",
-            "page down",
-            "scroll the log on a page (at the end: follow)",
-            False,
-        ),
-        _key("enter", "send", "send", "send the command line (moves are checked first)", False),
-    ]
+    BINDINGS = SERIAL_BINDINGS
 
     class Wake(Message):
         """The link's thread pushed bytes into the inbox."""

@@ -22,7 +22,6 @@ import time
 
 from rich.text import Text
 from textual.app import ComposeResult
-from textual.binding import Binding
 from textual.containers import Horizontal
 from textual.timer import Timer
 from textual.widget import Widget
@@ -31,6 +30,7 @@ from textual.widgets import DataTable, Static
 from tm_tui.core.errors import TmTuiError
 from tm_tui.core.plan import format_seconds, program_seconds
 from tm_tui.core.program import Waypoint, pose_of
+from tm_tui.ui.waypoints.bindings import WAYPOINTS_BINDINGS
 from tm_tui.ui.waypoints.files import ProgramFiles
 from tm_tui.ui.waypoints.grid import (
     BY_KEY,
@@ -49,174 +49,10 @@ FRAME_S = 0.05  # animation timer period: 20 frames a second is smooth enough in
 PATH_STYLE = "yellow"
 
 
-def _b(key: str, action: str, description: str, tooltip: str, name: str, **kw) -> Binding:
-    return Binding(key, action, description, tooltip=tooltip, id=f"waypoints.{name}", **kw)
-
-
 class WaypointsPane(ProgramFiles, ArmRuns, Widget):
     """The grid of the open program, its chart and view, and what to do with it."""
 
-    BINDINGS = [
-        _b("enter", "edit_cell", "edit", "edit the cell (or type a number on it)", "edit"),
-        _b(
-            "a",
-            "add",
-            "add",
-            "add the current pose (Command pane) as the last waypoint",
-            "add",
-        ),
-        _b(
-            "i",
-            "insert",
-            "insert",
-            "insert the current pose after the selected waypoint",
-            "insert",
-            show=False,
-        ),
-        _b("d,delete", "delete", "delete", "delete the selected waypoint", "delete"),
-        _b(
-            "c",
-            "duplicate",
-            "duplicate",
-            "duplicate the selected waypoint",
-            "duplicate",
-            show=False,
-        ),
-        _b(
-            "shift+up,K",
-            "move(-1)",
-            "move up",
-            "move the selected waypoint up",
-            "move-up",
-            show=False,
-        ),
-        _b(
-            "shift+down,J",
-            "move(1)",
-            "move down",
-            "move the selected waypoint down",
-            "move-down",
-            show=False,
-        ),
-        _b(
-            "s",
-            "set_from_pose",
-            "set",
-            "Set Waypoint: the selected waypoint takes the current pose",
-            "set",
-            show=False,
-        ),
-        _b(
-            "g",
-            "go_to",
-            "go to",
-            "go to the selected waypoint (the model; the arm follows with the live link on)",
-            "go-to",
-            show=False,
-        ),
-        _b("u,ctrl+z", "undo", "undo", "undo the last edit", "undo"),
-        _b("ctrl+y,ctrl+r", "redo", "redo", "redo what was undone", "redo", show=False),
-        _b(
-            "m",
-            "animate(0)",
-            "animate",
-            "animate the whole program in the views",
-            "animate",
-        ),
-        _b(
-            "M",
-            "animate(1)",
-            "animate from here",
-            "animate from the selected waypoint",
-            "animate-here",
-            show=False,
-        ),
-        _b("space", "pause", "pause", "pause or resume the animation", "pause", show=False),
-        _b("n", "step", "step", "step the animation to the next waypoint", "step", show=False),
-        _b(
-            "x",
-            "stop_animation",
-            "stop",
-            "stop the animation (Esc stops it too)",
-            "stop",
-            show=False,
-        ),
-        _b(
-            "f",
-            "animation_rate",
-            "faster",
-            "animation speed: 1x, 2x, 4x, 8x, 0.5x the arm's",
-            "rate",
-            show=False,
-        ),
-        _b(
-            "I",
-            "run_online",
-            "run on arm",
-            "implement the entire sequence on the arm: home "
-            "first, every move checked, Esc stops between moves",
-            "run",
-        ),
-        _b(
-            "w",
-            "save_to_arm",
-            "save to arm",
-            "Save to TeachMover: store the program in the "
-            "arm's memory (@QWRITE) and read it back (@QDUMP)",
-            "download",
-        ),
-        _b(
-            "p",
-            "run_stored",
-            "run stored",
-            "run the program stored in the arm (@RUN)",
-            "run-stored",
-            show=False,
-        ),
-        _b("ctrl+s", "save", "save", "save the program to its file", "save"),
-        _b(
-            "S",
-            "save_as",
-            "save as",
-            "save the program to another file (.toml; .csv for the grid)",
-            "save-as",
-            show=False,
-        ),
-        _b("ctrl+o", "open", "open", "open a program file", "open", show=False),
-        _b("ctrl+n", "new", "new", "a new program (only home)", "new", show=False),
-        _b(
-            "N",
-            "rename",
-            "name",
-            "the program's name (and its one-line description)",
-            "rename",
-            show=False,
-        ),
-        _b(
-            "D",
-            "default_speed",
-            "default speed",
-            "the program's default speed: for every waypoint without its own",
-            "default-speed",
-            show=False,
-        ),
-        _b(
-            "t",
-            "toggle_columns",
-            "joints/tip",
-            "narrow screens: show the joints or the tip's x y z",
-            "columns",
-            show=False,
-        ),
-        _b(
-            "v",
-            "toggle_lower",
-            "chart",
-            "show or hide the chart and the 3D view",
-            "chart",
-            show=False,
-        ),
-    ]
+    BINDINGS = WAYPOINTS_BINDINGS
 
     def __init__(self, *, id: str | None = None) -> None:
         super().__init__(id=id)
