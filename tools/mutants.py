@@ -32,9 +32,9 @@ LINK = "tm_tui/protocol/link.py"
 OPS = "tm_tui/protocol/operations.py"
 JOURNAL = "tm_tui/core/journal.py"
 TOMLIO = "tm_tui/core/tomlio.py"
-SESSION = "tm_tui/ui/session.py"
-CONTROLLER = "tm_tui/ui/controller.py"
-CONSOLE = "tm_tui/ui/console_commands.py"
+SESSION = "tm_tui/workbench/session.py"
+CONTROLLER = "tm_tui/workbench/controller.py"
+CONSOLE = "tm_tui/ui/serial/commands.py"
 
 T_SAFETY = ("tests/core/test_safety.py", "tests/core/test_safety_path.py")
 T_STEPS = ("tests/core/test_steps.py", "tests/core/test_safety_path.py")
@@ -46,9 +46,9 @@ T_TOMLIO = (
     "tests/core/test_dhfile.py",
     "tests/core/test_arm_profile.py",
 )
-T_SESSION = ("tests/ui/test_session.py", "tests/ui/test_session_program.py")
-T_CONTROLLER = ("tests/ui/test_controller.py",)
-T_CONSOLE = ("tests/ui/test_console_commands.py",)
+T_SESSION = ("tests/workbench/test_session.py", "tests/workbench/test_session_program.py")
+T_CONTROLLER = ("tests/workbench/test_controller.py",)
+T_CONSOLE = ("tests/ui/serial/test_serial_commands.py",)
 
 _M = Mutant
 
@@ -442,7 +442,7 @@ MUTANTS: list[Mutant] = [
        "counts[name] = counts.get(name, 0) + 1",
        "counts[name] = counts.get(name, 0)",
        T_TOMLIO, "an error in the third [[waypoint]] names the line of another one"),
-    # --- ui/session.py ----------------------------------------------------------------------
+    # --- workbench/session.py---------------------------------------------------------------------
     _M("session-jog-collision-colour", SESSION,
        'status = TargetStatus.COLLISION if verdict.kind == "collision" else TargetStatus.LIMIT\n'
        "            pose = target",
@@ -491,7 +491,7 @@ MUTANTS: list[Mutant] = [
        "        solutions.sort(key=lambda s: s.branch != self._branch)\n",
        "",
        T_SESSION, "an axis jog jumps to another IK branch"),
-    # --- ui/controller.py and ui/console_commands.py ----------------------------------------
+    # --- workbench/controller.py and ui/serial/commands.py---------------------------------------
     _M("controller-stale-esc", CONTROLLER,
        "        wps = list(waypoints)\n        self.cancel.clear()\n",
        "        wps = list(waypoints)\n",

@@ -39,8 +39,8 @@ def _long_program(session):
 
 async def _headless(quick: bool) -> list[Figure]:
     from tm_tui.ui.app import TmTuiApp
-    from tm_tui.ui.waypoint_chart import chart_text
-    from tm_tui.ui.waypoints_pane import WaypointsPane
+    from tm_tui.ui.waypoints.chart import chart_text
+    from tm_tui.ui.waypoints.pane import WaypointsPane
 
     app = TmTuiApp(connect=False)
     figures = []
@@ -70,7 +70,7 @@ async def _headless(quick: bool) -> list[Figure]:
 
         def frame() -> None:
             pb.t = next(times) % pb.timeline.duration
-            pane._show_frame()
+            pane.show_frame()
             view.draw()  # the pane's 3D view (the Command pane's are hidden meanwhile)
 
         t = median_time(frame, number=n * 2, repeat=r)
