@@ -190,7 +190,8 @@ def test_run_stored_checks_every_stored_move_then_runs(server, ops, check, profi
     pos = ops.run_stored()
     last = steps_from_joints(profile, wps[-1].q_deg, wps[-1].grip_mm)
     assert server.arm.counters == last == pos.steps
-    assert wire.sent() == [b"@READ\r", b"@QDUMP\r", b"@RUN\r"]
+    # the memory is read until two reads agree (a pause inside one cannot hide a step)
+    assert wire.sent() == [b"@READ\r", b"@QDUMP\r", b"@QDUMP\r", b"@RUN\r"]
     assert len(check.moves) == 4 and check.moves[0][0] == (0,) * 6
 
 
@@ -335,3 +336,30 @@ def test_run_stored_refuses_a_stored_speed_beyond_the_usable_range(server, ops, 
     with pytest.raises(ProgramMemoryError, match=f"stored step 1 .*speed {fast}"):
         ops.run_stored()
     assert b"@RUN\r" not in wire.sent() and server.arm.counters == (0,) * 6
+
+
+def test_a_pause_inside_the_program_read_back_never_hides_a_stored_step(
+    server, ops, check, wire
+):
+    # A busy adapter (or a loaded machine) pauses inside the @QDUMP reply for longer than the
+    # silence that ends it: the steps after the pause must still be read and checked before
+    # @RUN, or the arm plays a step through the table that no check saw.
+    safe = [QWriteRecord(i, 240, (0,) * 6) for i in (1, 2, 3)]
+    through_the_table = QWriteRecord(4, 240, (0, 900, 0, 0, 0, 0))
+    server.arm.load_memory([*safe, through_the_table])
+    check.refuse, check.refuse_at = CollisionError("stored step 4 goes through the table"), 3
+    server.stall_reply(ops.timing.dump_idle_s * 4 + 0.3, after_lines=3, skip=1)  # the @QDUMP
+    with pytest.raises(CollisionError):
+        ops.run_stored()
+    assert check.moves[-1][1] == through_the_table.positions  # the step after the pause
+    assert b"@RUN\r" not in wire.sent() and server.arm.counters == (0,) * 6
+
+
+def test_a_pause_inside_the_read_back_still_lets_a_safe_program_run(server, ops, profile, wire):
+    wps = random_waypoints(profile, 4)
+    ops.download(wps)
+    server.stall_reply(ops.timing.dump_idle_s * 4 + 0.3, after_lines=2, skip=1)
+    pos = ops.run_stored()
+    last = steps_from_joints(profile, wps[-1].q_deg, wps[-1].grip_mm)
+    assert server.arm.counters == pos.steps == last
+    assert wire.sent()[-1] == b"@RUN\r"

@@ -39,10 +39,11 @@ HISTORY_MAX = 20000
 
 @dataclass
 class _Fault:
-    kind: str  # "drop", "delay", "garble"
+    kind: str  # "drop", "delay", "garble", "stall"
     skip: int = 0
     seconds: float = 0.0
     keep_cr: bool = True
+    after_lines: int = 0
 
 
 def garble(data: bytes, keep_cr: bool = True) -> bytes:
@@ -141,6 +142,11 @@ class VirtualArmServer:
     def delay_reply(self, seconds: float, *, skip: int = 0) -> None:
         """That reply leaves ``seconds`` late."""
         self._faults.append(_Fault("delay", skip, seconds=seconds))
+
+    def stall_reply(self, seconds: float, *, after_lines: int = 1, skip: int = 0) -> None:
+        """That reply stops for ``seconds`` after its first ``after_lines`` lines, then goes
+        on (a busy adapter or a loaded machine: a long pause inside a @QDUMP)."""
+        self._faults.append(_Fault("stall", skip, seconds=seconds, after_lines=after_lines))
 
     def garble_reply(self, *, skip: int = 0, keep_cr: bool = True) -> None:
         """That reply arrives as line noise."""
@@ -379,6 +385,14 @@ class VirtualArmServer:
                 return
             if fault.kind == "garble":
                 reply = garble(reply, fault.keep_cr)
+            if fault.kind == "stall":
+                cut = 0
+                for _ in range(fault.after_lines):
+                    cut = reply.index(b"\r", cut) + 1 if b"\r" in reply[cut:] else len(reply)
+                self._send(reply[:cut])
+                if not self._pause_until(time.monotonic() + fault.seconds):
+                    return
+                reply = reply[cut:]
         self._send(reply)
 
     def _next_fault(self) -> _Fault | None:

@@ -27,7 +27,7 @@ from tm_tui.core.errors import TmTuiError
 from tm_tui.core.steps import joints_from_steps, relative_steps, steps_from_joints
 from tm_tui.protocol import commands as cmd
 from tm_tui.protocol.commands import QWriteRecord, ReadReply, SpeedClampWarning
-from tm_tui.protocol.errors import LinkTimeoutError, ProgramMemoryError
+from tm_tui.protocol.errors import LinkTimeoutError, ProgramMemoryError, ProtocolError
 from tm_tui.protocol.link import Link
 
 MoveCheck = Callable[..., None]
@@ -82,6 +82,10 @@ class Timing:
     time_scale: float = 1.0
     dump_idle_s: float = 0.15  # silence that ends a @QDUMP of unknown length
     dump_quiet_s: float = 0.05  # after the expected @QDUMP lines: silence meaning "no more"
+
+
+# reads of a @QDUMP of unknown length before they must agree (two in a row)
+DUMP_READS = 5
 
 
 @dataclass(frozen=True)
@@ -230,14 +234,10 @@ class ArmOperations:
         gap = 2 * (self.link.wire_seconds(1) + self.char_delay_ms / 1000.0)
         with self._lock:
             if expect is None:
-                lines = self.link.transact(
-                    line,
-                    expect_lines=1,
-                    timeout=self.timeout(
-                        line, STATUS_BYTES + self.profile.program_steps * DUMP_LINE_BYTES
-                    ),
-                    then_quiet=t.dump_idle_s + gap,
+                timeout = self.timeout(
+                    line, STATUS_BYTES + self.profile.program_steps * DUMP_LINE_BYTES
                 )
+                lines = self._read_until_two_agree(line, timeout, t.dump_idle_s + gap)
             else:
                 reply = STATUS_BYTES + expect * DUMP_LINE_BYTES
                 try:
@@ -253,6 +253,29 @@ class ArmOperations:
                     # Fewer steps than written: a difference to report, not a dead link.
                     lines = [x.decode("ascii") for x in exc.received.split(b"\r")[:-1]]
         return [cmd.parse_qdump_line(x) for x in lines[1:]]
+
+    def _read_until_two_agree(self, line: bytes, timeout: float, quiet: float) -> list[str]:
+        """A @QDUMP of unknown length, read until two reads in a row agree.
+
+        Only silence ends such a read, and a pause inside the reply (a busy USB adapter, a
+        loaded machine) longer than ``quiet`` ends it early: the steps after the pause would
+        never be checked, yet @RUN or MODE+RUN plays them. A read cut short disagrees with the
+        next one (whose start the rest of the first may spoil: that read is simply taken again).
+        """
+        previous: list[str] | None = None
+        for _ in range(DUMP_READS):
+            try:
+                lines = self.link.transact(line, expect_lines=1, timeout=timeout, then_quiet=quiet)
+            except ProtocolError:  # the late rest of the read before, in this one's place
+                previous = None
+                continue
+            if lines == previous:
+                return lines
+            previous = lines
+        raise ProtocolError(
+            f"the arm's program memory read back differently {DUMP_READS} times (the line "
+            "pauses or loses bytes): nothing was run. Check the cable and try again"
+        )
 
     # --- moving ----------------------------------------------------------------------------
 

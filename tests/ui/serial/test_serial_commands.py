@@ -119,7 +119,7 @@ def test_run_checks_every_stored_step_and_can_be_overridden(ops, server, wire, p
     assert b"@RUN\r" not in wire.sent() and server.arm.counters == (0,) * 6
     done = execute_override(ops, out)
     assert done.overridden and server.arm.counters == table
-    assert wire.sent()[-3:] == [b"@READ\r", b"@QDUMP\r", b"@RUN\r"]
+    assert wire.sent()[-4:] == [b"@READ\r", b"@QDUMP\r", b"@QDUMP\r", b"@RUN\r"]
 
 
 def test_run_of_a_safe_program_and_close(ops, server, profile):
