@@ -8,7 +8,8 @@ import pytest
 from tm_tui.ui import bindings as app_bindings
 from tm_tui.ui.app import TmTuiApp
 from tm_tui.ui.command import bindings as command_bindings
-from tm_tui.ui.command.pane import AXIS_KEYS, CommandPane
+from tm_tui.ui.command.pane import CommandPane
+from tm_tui.ui.command.panels import AXIS_KEYS
 from tm_tui.ui.dh import bindings as dh_bindings
 from tm_tui.ui.dh.pane import DHAssistPane
 from tm_tui.ui.serial import bindings as serial_bindings

@@ -5,7 +5,7 @@ import pytest
 from textual.widget import Widget
 
 from tm_tui.ui.app import TmTuiApp
-from tm_tui.ui.command.pane import TargetLine
+from tm_tui.ui.command.panels import TargetLine
 from tm_tui.ui.dh.pane import DHAssistPane
 from tm_tui.ui.serial.pane import SerialPane
 from tm_tui.ui.widgets.message_history import MessageHistoryScreen
