@@ -39,7 +39,7 @@ def twelve_frames():
 def redraw(table, box, canvases) -> int:
     """What the pane recomputes after one change; returns a count so nothing is optimised out."""
     from tm_tui.core.dhtable import COLUMNS
-    from tm_tui.ui.dh.pane import matrices_panel
+    from tm_tui.ui.dh.panels import matrices_panel
     from tm_tui.ui.dh.scene import PROJECTIONS, VIEWS, build_dh_scene, grow_box, view_bounds
     from tm_tui.ui.widgets.views import ViewTransform, render_scene
 

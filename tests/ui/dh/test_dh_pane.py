@@ -12,7 +12,8 @@ from tm_tui.core.dhexport import markdown_table
 from tm_tui.core.dhtable import COLUMNS, MOVE, DHTable
 from tm_tui.core.presets import load_preset, preset_keys
 from tm_tui.ui.dh.grid import DHGrid
-from tm_tui.ui.dh.pane import DHAssistPane, TextBlock
+from tm_tui.ui.dh.pane import DHAssistPane
+from tm_tui.ui.dh.panels import TextBlock
 from tm_tui.ui.dh.scene import STEP_STYLE
 from tm_tui.ui.widgets.views import Polyline
 
