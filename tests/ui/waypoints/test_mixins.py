@@ -1,7 +1,8 @@
-"""The Waypoints pane's two mixins say what they need from the pane: ``ArmRuns`` (runs on the
-arm) and ``ProgramFiles`` (files and journals) declare every pane attribute and method they use
-at the top of the class, and the pane's ``__init__`` sets each declared attribute, so none is
-created on the fly by a method that happens to run first."""
+"""The Waypoints pane's mixins say what they need from the pane: ``ArmRuns`` (runs on the
+arm), ``ProgramFiles`` (files and journals) and ``ProgramAnimation`` (the animation) declare
+every pane attribute and method they use at the top of the class, and the pane's ``__init__``
+sets each declared attribute, so none is created on the fly by a method that happens to run
+first."""
 
 import ast
 import inspect
@@ -9,11 +10,12 @@ import textwrap
 
 import pytest
 
+from tm_tui.ui.waypoints.animation import ProgramAnimation
 from tm_tui.ui.waypoints.files import ProgramFiles
 from tm_tui.ui.waypoints.pane import WaypointsPane
 from tm_tui.ui.waypoints.runs import ArmRuns
 
-MIXINS = [ArmRuns, ProgramFiles]
+MIXINS = [ArmRuns, ProgramFiles, ProgramAnimation]
 
 
 def _class_node(cls) -> ast.ClassDef:
@@ -65,5 +67,8 @@ def test_the_pane_provides_what_each_mixin_declares(mixin):
         assert name in vars(pane), f"WaypointsPane.__init__ does not set {name}"
     assert isinstance(inspect.getattr_static(WaypointsPane, "app"), property)
     for name in sorted(stubs):
-        method = getattr(WaypointsPane, name, None)
-        assert callable(method) and method.__qualname__.startswith("WaypointsPane."), name
+        # the pane, another of its mixins or Textual's Widget defines it; never the mixin itself
+        owner = next((k for k in WaypointsPane.__mro__ if name in vars(k)), None)
+        assert owner is not None and owner is not mixin, name
+        method = inspect.getattr_static(WaypointsPane, name)
+        assert callable(method) or isinstance(method, property), name
