@@ -1,8 +1,10 @@
-"""Shared by the serial console's tests: a virtual arm on a real pty, ArmOperations with the real
-safety check, a recorder of the wire, and waiting without sleeping longer than needed."""
+"""Shared by the tests that talk to the virtual arm: a virtual arm on a real pty, ArmOperations
+with the real safety check, a recorder of the wire, and waiting without sleeping longer than
+needed (in a thread, or in a running app's event loop)."""
 
 from __future__ import annotations
 
+import asyncio
 import time
 from contextlib import contextmanager
 from functools import partial
@@ -13,7 +15,16 @@ from tm_tui.core.safety import check_move
 from tm_tui.core.steps import relative_steps, steps_from_joints
 from tm_tui.protocol.operations import ArmOperations, Timing
 
-__all__ = ["SPEEDUP", "Wire", "checked_ops", "connected_session", "into_the_table", "wait_for"]
+__all__ = [
+    "SPEEDUP",
+    "Wire",
+    "arm_connected",
+    "checked_ops",
+    "connected_session",
+    "into_the_table",
+    "until",
+    "wait_for",
+]
 
 
 def checked_ops(link, profile=None, speedup: float = SPEEDUP) -> ArmOperations:
@@ -37,6 +48,24 @@ def wait_for(predicate, timeout: float = 10.0, what: str = "the condition") -> b
             raise AssertionError(f"timed out waiting for {what}")
         time.sleep(0.005)
     return True
+
+
+async def until(cond, timeout: float = 10.0) -> bool:
+    """Let a running app's event loop work until ``cond()`` holds; False after ``timeout``
+    seconds (the test asserts it)."""
+    end = time.monotonic() + timeout
+    while time.monotonic() < end:
+        if cond():
+            return True
+        await asyncio.sleep(0.01)
+    return False
+
+
+async def arm_connected(app) -> bool:
+    """The app's virtual arm has connected and waits for a command."""
+    from tm_tui.workbench.session import ArmState
+
+    return await until(lambda: app.session.connection.state is ArmState.IDLE)
 
 
 @contextmanager

@@ -4,14 +4,13 @@ The controller runs its jobs on a plain thread here; in the app they run on Text
 workers and report back with ``call_from_thread`` (tested at the end).
 """
 
-import asyncio
 import math
 import threading
 import time
 
 import pytest
 
-from tests.ui.serial_helpers import connected_session, wait_for
+from tests.ui.serial_helpers import arm_connected, connected_session, until, wait_for
 from tm_tui.core.steps import steps_from_joints
 from tm_tui.ui.app import TmTuiApp
 from tm_tui.ui.command.pane import CommandPane
@@ -172,29 +171,20 @@ def test_a_port_that_will_not_open_says_why():
     assert not session.set_live_link(True) and "no arm" in session.message.text
 
 
-async def until(pilot, cond, timeout=10.0):
-    end = time.monotonic() + timeout
-    while time.monotonic() < end:
-        if cond():
-            return True
-        await asyncio.sleep(0.02)
-    return False
-
-
 async def test_app_implements_and_live_links_the_virtual_arm():
     app = TmTuiApp(speedup=SPEEDUP)
     async with app.run_test(size=(120, 40)) as pilot:
         s = app.session
-        assert await until(pilot, lambda: s.connection.state is ArmState.IDLE)
+        assert await arm_connected(app)
         ctl = app.controller
         ctl.server.arm.counters  # noqa: B018 - the arm is there
         s.set_target(300, 0, 200, -30, 0)
         await pilot.press("i")
-        assert await until(pilot, lambda: ctl.stats.moves == 1 and not ctl.lane.busy)
+        assert await until(lambda: ctl.stats.moves == 1 and not ctl.lane.busy)
         assert ctl.server.arm.counters == expected_steps(s)
         await pilot.press("l", "s", "z", "z", "z")
         assert s.live_link and s.step.name == "medium"
-        assert await until(pilot, lambda: not ctl.lane.busy and not s.ghost_differs)
+        assert await until(lambda: not ctl.lane.busy and not s.ghost_differs)
         assert ctl.server.arm.counters == expected_steps(s)
         assert s.target.z == pytest.approx(206)
         # the header tells the user
@@ -206,7 +196,7 @@ async def test_app_implements_and_live_links_the_virtual_arm():
         await pilot.pause()
         assert "magenta" in app.query_one(CommandPane).views["lateral"].paint(38, 16).styles_used()
         await pilot.press("a")  # read from arm: back to where it stands
-        assert await until(pilot, lambda: not s.ghost_differs)
+        assert await until(lambda: not s.ghost_differs)
         assert math.isclose(s.target.z, 206, abs_tol=0.2)
 
 
@@ -233,7 +223,7 @@ async def test_app_starts_disconnected_when_the_port_will_not_open():
     app = TmTuiApp(port="/dev/ttyNOPE0", baud=2400)
     async with app.run_test(size=(80, 24)) as pilot:
         s = app.session
-        assert await until(pilot, lambda: s.connection.state is ArmState.ERROR)
+        assert await until(lambda: s.connection.state is ArmState.ERROR)
         await pilot.pause()
         header = str(app.query_one("#session-header").render())
         assert "/dev/ttyNOPE0" in header and "error" in header

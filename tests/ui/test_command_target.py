@@ -2,27 +2,14 @@
 same yellow / red X and reason, and with the live link on the virtual arm (over its pty) goes
 there."""
 
-import asyncio
-
 import pytest
 
+from tests.ui.serial_helpers import arm_connected, until
 from tm_tui.core.steps import steps_from_joints
 from tm_tui.ui.app import TmTuiApp
 from tm_tui.ui.command.pane import CommandPane
-from tm_tui.workbench.session import ArmState
 
 SPEEDUP = 40.0
-
-
-async def until(pilot, cond, timeout: float = 10.0) -> bool:
-    loop = asyncio.get_running_loop()
-    end = loop.time() + timeout
-    while loop.time() < end:
-        await pilot.pause()
-        if cond():
-            return True
-        await asyncio.sleep(0.02)
-    return False
 
 
 async def type_target(pilot, text: str) -> None:
@@ -81,7 +68,7 @@ async def test_a_typed_target_moves_the_model_and_with_the_live_link_the_arm():
     app = TmTuiApp(speedup=SPEEDUP)
     async with app.run_test(size=(100, 32)) as pilot:
         s = app.session
-        assert await until(pilot, lambda: s.connection.state is ArmState.IDLE)
+        assert await arm_connected(app)
         pane = app.query_one(CommandPane)
         await type_target(pilot, "x=300 y=50 z=100 pitch=-90 grip=20")
         assert s.target.ok and not pane.target_prompt.display
@@ -95,4 +82,4 @@ async def test_a_typed_target_moves_the_model_and_with_the_live_link_the_arm():
         assert s.q_deg[:3] == pytest.approx((-20, 40, -70))
         ctl = app.controller
         want = steps_from_joints(s.profile, s.q_deg, s.grip_mm)
-        assert await until(pilot, lambda: not ctl.lane.busy and ctl.server.arm.counters == want)
+        assert await until(lambda: not ctl.lane.busy and ctl.server.arm.counters == want)

@@ -1,25 +1,13 @@
 """Esc: the emergency stop whenever the arm moves or a move waits; otherwise, in a dialog, it
 only closes the dialog (the live link stays as it was). The virtual arm over a real pty."""
 
-import asyncio
-import time
-
+from tests.ui.serial_helpers import arm_connected, until
 from tm_tui.ui.app import TmTuiApp
 from tm_tui.ui.widgets.help import HelpScreen
-from tm_tui.workbench.session import ArmState
-
-
-async def until(cond, timeout: float = 10.0) -> bool:
-    end = time.monotonic() + timeout
-    while time.monotonic() < end:
-        if cond():
-            return True
-        await asyncio.sleep(0.01)
-    return False
 
 
 async def _linked(pilot, app) -> None:
-    assert await until(lambda: app.session.connection.state is ArmState.IDLE)
+    assert await arm_connected(app)
     assert app.session.set_live_link(True)
     await pilot.pause()
 

@@ -4,34 +4,23 @@ download read back and run stored, and Esc stopping a run: each ends with the ar
 and memory exactly as core.plan says."""
 
 import asyncio
-import time
 from pathlib import Path
 
 import pytest
 
-from tests.ui.serial_helpers import connected_session, wait_for
+from tests.ui.serial_helpers import arm_connected, connected_session, until, wait_for
 from tm_tui.core.plan import plan_download, plan_moves
 from tm_tui.core.program import Program, Waypoint
 from tm_tui.ui.app import TmTuiApp
 from tm_tui.ui.waypoints.pane import WaypointsPane
 from tm_tui.ui.widgets.dialogs import ConfirmScreen
-from tm_tui.workbench.session import ArmState
 
 EXAMPLE = Path("programs/waypoints/pick_and_place.toml")
 SPEEDUP = 200.0  # the virtual arm moves 200 times faster than a real one
 
 
-async def until(cond, timeout: float = 10.0) -> bool:
-    end = time.monotonic() + timeout
-    while time.monotonic() < end:
-        if cond():
-            return True
-        await asyncio.sleep(0.01)
-    return False
-
-
 async def start(pilot, app) -> WaypointsPane:
-    assert await until(lambda: app.session.connection.state is ArmState.IDLE)
+    assert await arm_connected(app)
     app.session.open_program(EXAMPLE)
     await pilot.press("f4")
     await pilot.pause()
