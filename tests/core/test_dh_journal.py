@@ -2,14 +2,11 @@
 killed session's table comes back, and only the file's content counts (moving a joint is
 not unsaved work)."""
 
-import signal
-import subprocess
-import sys
 import textwrap
-from pathlib import Path
 
 import pytest
 
+from tests.core.crash import killed_child
 from tm_tui.core.arm import default_profile
 from tm_tui.core.dhfile import load_dh, loads_dh, save_dh
 from tm_tui.core.dhtable import MOVE, DHTable
@@ -17,7 +14,6 @@ from tm_tui.core.journal import DH_TABLE, Journal, find_all_recoverable, find_re
 from tm_tui.core.presets import load_preset
 from tm_tui.core.tomlio import StaleFileError
 
-ROOT = Path(__file__).parents[2]
 PROFILE = default_profile()
 
 
@@ -76,39 +72,23 @@ def test_a_clean_save_removes_the_journal_and_a_stale_file_is_not_overwritten(ta
 
 def test_a_killed_session_leaves_its_table_for_recovery(table_file, tmp_path):
     state = tmp_path / "state"
-    child = subprocess.Popen(
-        [
-            sys.executable,
-            "-c",
-            textwrap.dedent(
-                f"""
-                import sys
-                from tm_tui.core.dhtable import DHTable
-                from tm_tui.core.journal import DH_TABLE, Journal
-                table = DHTable.load({str(table_file)!r})
-                journal = Journal(table.path, kind=DH_TABLE, state_folder={str(state)!r})
-                journal.attach(table)
-                for i, a in enumerate(("111", "222", "333")):
-                    table.set_cell(i % 2, "a", a)
-                print(table.file_text().count("\\n"), flush=True)
-                sys.stdin.read()
-                """
-            ),
-        ],
-        stdin=subprocess.PIPE,
-        stdout=subprocess.PIPE,
-        text=True,
-        cwd=ROOT,
+    script = textwrap.dedent(
+        f"""
+        import sys
+        from tm_tui.core.dhtable import DHTable
+        from tm_tui.core.journal import DH_TABLE, Journal
+        table = DHTable.load({str(table_file)!r})
+        journal = Journal(table.path, kind=DH_TABLE, state_folder={str(state)!r})
+        journal.attach(table)
+        for i, a in enumerate(("111", "222", "333")):
+            table.set_cell(i % 2, "a", a)
+        print(table.file_text().count("\\n"), flush=True)
+        sys.stdin.read()
+        """
     )
-    try:
+    with killed_child("-c", script) as child:
         assert child.stdout.readline().strip()
         assert find_all_recoverable(state_folder=state) == []  # a live session's: not offered
-        child.send_signal(signal.SIGKILL)
-        child.wait(timeout=10)
-    finally:
-        child.kill()
-        child.stdout.close()
-        child.stdin.close()
     (rec,) = find_all_recoverable(state_folder=state)
     assert rec.kind is DH_TABLE and rec.edits == 3
     chain = loads_dh(rec.text)

@@ -1,13 +1,10 @@
 """The edit journal: every change on disk at once; after a crash the work comes back."""
 
 import json
-import signal
-import subprocess
-import sys
-from pathlib import Path
 
 import pytest
 
+from tests.core.crash import killed_child
 from tests.core.journal_child import do_edit
 from tm_tui.core import journal as journal_module
 from tm_tui.core.arm import default_profile
@@ -21,7 +18,6 @@ from tm_tui.core.journal import (
 )
 from tm_tui.core.program import Program, ProgramEditor, Waypoint, dumps_program, save_program
 
-ROOT = Path(__file__).parents[2]
 PROFILE = default_profile()
 A = Waypoint((10, 20, -30, 5, 0), 12.5, 140, "a")
 B = Waypoint((-20, 40, -80, -30, 90), 30.0, None, "b")
@@ -201,13 +197,8 @@ def test_two_sessions_on_one_file_keep_separate_journals(program_file, state):
 
 
 def start_child(program_file, state, *mode):
-    return subprocess.Popen(
-        [sys.executable, "-m", "tests.core.journal_child", str(program_file), str(state), *mode],
-        cwd=ROOT,
-        stdin=subprocess.PIPE,
-        stdout=subprocess.PIPE,
-        text=True,
-    )
+    """The journal's child editing ``program_file``; SIGKILLed when the with block ends."""
+    return killed_child("-m", "tests.core.journal_child", str(program_file), str(state), *mode)
 
 
 def replay(program_file, edits):
@@ -219,17 +210,11 @@ def replay(program_file, edits):
 
 def test_work_comes_back_after_the_process_is_killed_mid_editing(program_file, state):
     on_disk = program_file.read_bytes()
-    child = start_child(program_file, state, "forever")
-    try:
+    with start_child(program_file, state, "forever") as child:
         seen = 0
         while seen < 25:
             seen = int(child.stdout.readline())
-        child.send_signal(signal.SIGKILL)  # while it keeps editing
-        child.wait(timeout=10)
-    finally:
-        child.kill()
-        child.stdout.close()
-        child.stdin.close()
+    # killed while it keeps editing
     assert program_file.read_bytes() == on_disk  # the file itself was never touched
     (rec,) = find_recoverable(program_file, state_folder=state)
     assert rec.edits >= seen  # everything it reported done is there
@@ -250,19 +235,12 @@ def test_work_comes_back_after_the_process_is_killed_mid_editing(program_file, s
 
 
 def test_a_running_session_is_not_offered_but_found_once_it_is_killed(program_file, state):
-    child = start_child(program_file, state, "hold", "3")
-    try:
+    with start_child(program_file, state, "hold", "3") as child:
         lines = [child.stdout.readline().strip() for _ in range(4)]
         assert lines == ["1", "2", "3", "held"]
         assert find_recoverable(program_file, state_folder=state) == []
         assert find_all_recoverable(state_folder=state) == []
         assert len(journals(program_file.parent)) == 1  # still there, untouched
-        child.send_signal(signal.SIGKILL)
-        child.wait(timeout=10)
-    finally:
-        child.kill()
-        child.stdout.close()
-        child.stdin.close()
     (rec,) = find_all_recoverable(state_folder=state)  # found through its pointer
     assert rec.program_path == program_file.resolve() and rec.edits == 3
     assert rec.load(PROFILE) == replay(program_file, 3)
