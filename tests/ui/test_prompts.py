@@ -61,6 +61,14 @@ async def serial(pilot, app) -> None:
     await focused(pilot, app.query_one(SerialPane).command_input)
 
 
+async def type_over(pilot, shown, text: str) -> None:
+    """Type ``text`` into the open prompt, see it there instead of the default (not the default
+    with ``text`` after it), and press Enter."""
+    await pilot.press(*text)
+    assert shown() == text
+    await pilot.press("enter")
+
+
 def copy_of_example(tmp_path) -> Path:
     """The example program in a folder of the test's own (its journal goes there too)."""
     path = tmp_path / "pick_and_place.toml"
@@ -103,9 +111,7 @@ async def test_dh_export_replaces_the_default_file_name(tmp_path, monkeypatch):
         pane = await dh(pilot, app)
         await pilot.press("e")
         assert pane.edit_text == "microbot-teachmover.md"
-        await pilot.press(*"puma.tex")
-        assert pane.edit_text == "puma.tex"  # not microbot-teachmover.mdpuma.tex
-        await pilot.press("enter")
+        await type_over(pilot, lambda: pane.edit_text, "puma.tex")
         assert "\\begin{tabular}" in (tmp_path / "puma.tex").read_text()
         assert "exported the LaTeX table to puma.tex" in pane.message
 
@@ -159,9 +165,7 @@ async def test_save_as_replaces_the_programs_own_path(tmp_path, monkeypatch):
         await waypoints(pilot, app, program)
         await pilot.press("S")
         assert isinstance(app.screen, PathScreen) and box(app).value == "pick_and_place.toml"
-        await pilot.press(*"copy.toml")
-        assert box(app).value == "copy.toml"
-        await pilot.press("enter")
+        await type_over(pilot, lambda: box(app).value, "copy.toml")
         assert (tmp_path / "copy.toml").exists() and app.session.editor.path.name == "copy.toml"
 
 
@@ -172,9 +176,7 @@ async def test_the_programs_name_is_replaced_by_what_is_typed(tmp_path):
         await pilot.press("N")
         assert isinstance(app.screen, AskScreen)
         assert box(app).value.startswith("Pick and place")
-        await pilot.press(*"Stack")
-        assert box(app).value == "Stack"
-        await pilot.press("enter")
+        await type_over(pilot, lambda: box(app).value, "Stack")
         assert app.session.program.name == "Stack" and app.session.program.description == ""
 
 
@@ -184,9 +186,7 @@ async def test_the_default_speed_is_replaced_by_what_is_typed(tmp_path):
         await waypoints(pilot, app, copy_of_example(tmp_path))
         await pilot.press("D")
         assert isinstance(app.screen, AskScreen) and box(app).value == "240"
-        await pilot.press(*"200")
-        assert box(app).value == "200"  # not 240200
-        await pilot.press("enter")
+        await type_over(pilot, lambda: box(app).value, "200")
         assert app.session.program.default_speed == 200
 
 
@@ -231,9 +231,7 @@ async def test_the_log_file_name_is_replaced_by_what_is_typed(tmp_path, monkeypa
         await pilot.press("ctrl+l")
         assert isinstance(app.screen, PromptScreen)
         assert box(app).value.endswith(".log")
-        await pilot.press(*"my.log")
-        assert box(app).value == "my.log"
-        await pilot.press("enter")
+        await type_over(pilot, lambda: box(app).value, "my.log")
         assert (tmp_path / "my.log").exists()
 
 
