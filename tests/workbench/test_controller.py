@@ -3,6 +3,7 @@ console jobs on the same lane, listeners, disconnect mid-command, reconnect, bus
 ports, the arm on a daisy chain."""
 
 import threading
+from dataclasses import dataclass
 
 import pytest
 
@@ -120,17 +121,18 @@ def test_busy_and_missing_ports_say_so_and_the_next_connect_works(virtual):
         assert "no arm connected" in str(out["err"])
 
 
+@dataclass(frozen=True)
+class Way:
+    """A waypoint as the controller reads one: joints, grip, speed."""
+
+    q_deg: tuple = (10.0, 30.0, -60.0, 0.0, 0.0)
+    grip_mm: float = 5.0
+    speed: int | None = None
+
+
 def test_esc_on_runs_still_waiting_tells_the_panes_waiting_for_them(virtual):
     # Esc drops a run queued behind another job: nothing of it is sent, and whoever waits for
     # its outcome hears so (a pane left waiting would refuse every edit as "busy" for good)
-    from dataclasses import dataclass
-
-    @dataclass(frozen=True)
-    class Way:
-        q_deg: tuple = (10.0, 30.0, -60.0, 0.0, 0.0)
-        grip_mm: float = 5.0
-        speed: int | None = None
-
     session, ctl, wire = virtual
     gate = threading.Event()
     ctl.run(lambda ops: gate.wait(5))  # the lane is busy meanwhile
@@ -149,14 +151,6 @@ def test_esc_on_runs_still_waiting_tells_the_panes_waiting_for_them(virtual):
 
 def test_an_earlier_esc_does_not_cancel_the_next_run(virtual):
     # Esc with nothing running; the run started afterwards is a new one and must move
-    from dataclasses import dataclass
-
-    @dataclass(frozen=True)
-    class Way:
-        q_deg: tuple = (10.0, 30.0, -60.0, 0.0, 0.0)
-        grip_mm: float = 5.0
-        speed: int | None = None
-
     session, ctl, wire = virtual
     ctl.stop()
     wait_for(lambda: not ctl.lane.busy, what="Esc's read")
