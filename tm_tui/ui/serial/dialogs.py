@@ -4,7 +4,7 @@ emergency stop) closes any of them without an answer."""
 
 from __future__ import annotations
 
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass
 
 from rich.text import Text
@@ -13,6 +13,7 @@ from textual.app import ComposeResult
 from textual.binding import Binding
 from textual.containers import Horizontal, Vertical
 from textual.screen import ScreenResultType
+from textual.widget import Widget
 from textual.widgets import Button, Input, Label, OptionList, Select, Static
 from textual.widgets.option_list import Option
 
@@ -75,6 +76,12 @@ def scan_ports() -> list[tuple[str, str]]:
     return sorted(found)
 
 
+def _setting(label: str, options: list[tuple[str, object]], value, id: str) -> Iterator[Widget]:
+    """One of the line settings beside its label: a compact drop-down that always has a value."""
+    yield Label(label)
+    yield Select(options, value=value, allow_blank=False, compact=True, id=id)
+
+
 class PortPickerScreen(SerialDialog[PortChoice | None]):
     """Pick the virtual arm, a port pyserial finds, or type a path; baud and framing."""
 
@@ -126,37 +133,21 @@ class PortPickerScreen(SerialDialog[PortChoice | None]):
                 compact=True,
             )
             with Horizontal(classes="settings"):
-                yield Label("baud")
-                yield Select(
-                    [(str(b), b) for b in baud_rates(line.baud)],  # the arm's, and this line's
-                    value=line.baud,
-                    allow_blank=False,
-                    compact=True,
-                    id="port-baud",
+                # baud: the arm's rates, and this line's
+                yield from _setting(
+                    "baud", [(str(b), b) for b in baud_rates(line.baud)], line.baud, "port-baud"
                 )
-                yield Label("data")
-                yield Select(
-                    [(str(b), b) for b in (8, 7, 6, 5)],
-                    value=line.bytesize,
-                    allow_blank=False,
-                    compact=True,
-                    id="port-bytesize",
+                yield from _setting(
+                    "data", [(str(b), b) for b in (8, 7, 6, 5)], line.bytesize, "port-bytesize"
                 )
-                yield Label("parity")
-                yield Select(
+                yield from _setting(
+                    "parity",
                     [(name, key) for key, name in PARITIES.items()],
-                    value=line.parity,
-                    allow_blank=False,
-                    compact=True,
-                    id="port-parity",
+                    line.parity,
+                    "port-parity",
                 )
-                yield Label("stop")
-                yield Select(
-                    [("1", 1), ("1.5", 1.5), ("2", 2)],
-                    value=line.stopbits,
-                    allow_blank=False,
-                    compact=True,
-                    id="port-stopbits",
+                yield from _setting(
+                    "stop", [("1", 1), ("1.5", 1.5), ("2", 2)], line.stopbits, "port-stopbits"
                 )
             yield Static("", classes="dialog-error", id="port-error")
             with Horizontal(classes="dialog-buttons"):
