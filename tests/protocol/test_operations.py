@@ -338,9 +338,7 @@ def test_run_stored_refuses_a_stored_speed_beyond_the_usable_range(server, ops, 
     assert b"@RUN\r" not in wire.sent() and server.arm.counters == (0,) * 6
 
 
-def test_a_pause_inside_the_program_read_back_never_hides_a_stored_step(
-    server, ops, check, wire
-):
+def test_a_pause_inside_the_program_read_back_never_hides_a_stored_step(server, ops, check, wire):
     # A busy adapter (or a loaded machine) pauses inside the @QDUMP reply for longer than the
     # silence that ends it: the steps after the pause must still be read and checked before
     # @RUN, or the arm plays a step through the table that no check saw.
