@@ -39,6 +39,7 @@ from tm_tui.ui.waypoints.pane import WaypointsPane
 from tm_tui.ui.widgets.help import HelpScreen
 from tm_tui.ui.widgets.key_footer import KeyFooter
 from tm_tui.ui.widgets.lazy_pane import LazyPane
+from tm_tui.ui.widgets.session_signal import session_signal
 from tm_tui.workbench.session import Session
 
 FIRST_FRAME_ENV = "TM_TUI_FIRST_FRAME_FILE"
@@ -75,6 +76,8 @@ class TmTuiApp(KeysInOrder, App[int]):
         self.profile = profile or default_profile()
         self.ascii = ascii
         self.session = Session(self.profile)
+        # session changes -> widgets: each subscription ends when its widget unmounts
+        self.session_changed = session_signal(self, self.session)
         self.port = port
         self.baud = baud
         self.speedup = speedup

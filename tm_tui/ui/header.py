@@ -7,6 +7,7 @@ from __future__ import annotations
 from rich.text import Text
 from textual.widget import Widget
 
+from tm_tui.ui.widgets.session_signal import on_session_change
 from tm_tui.workbench.session import CONNECTION, MESSAGE, SETTINGS, ArmState, Session
 
 STATE_STYLES = {
@@ -27,10 +28,7 @@ class SessionHeader(Widget):
         self.ascii = ascii
 
     def on_mount(self) -> None:
-        self._unsubscribe = self.session.subscribe(self._changed)
-
-    def on_unmount(self) -> None:
-        self._unsubscribe()
+        on_session_change(self, self._changed)
 
     def _changed(self, topics: frozenset[str]) -> None:
         if topics & {CONNECTION, SETTINGS, MESSAGE}:

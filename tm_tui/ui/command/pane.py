@@ -22,6 +22,7 @@ from tm_tui.core.typed_target import EXAMPLE, HINT
 from tm_tui.ui.command.bindings import COMMAND_BINDINGS
 from tm_tui.ui.widgets import arm_scene
 from tm_tui.ui.widgets.prompt import SteadyInput
+from tm_tui.ui.widgets.session_signal import on_session_change
 from tm_tui.ui.widgets.views import ProjectedView, Projection
 from tm_tui.workbench.message_log import fit_message
 from tm_tui.workbench.session import AXES, AXIS_UNITS, GRIP, Session, TargetStatus
@@ -234,7 +235,6 @@ class CommandPane(Widget, can_focus=True):
         self._scene_key: tuple | None = None
         self._gauge_key: tuple | None = None
         self._status_lines = 0
-        self._unsubscribe = None
         self.views = {
             kind: ProjectedView(
                 Projection(kind),
@@ -283,12 +283,8 @@ class CommandPane(Widget, can_focus=True):
         yield self.target_prompt
 
     def on_mount(self) -> None:
-        self._unsubscribe = self.session.subscribe(self._on_session)
+        on_session_change(self, self._on_session)
         self.sync()
-
-    def on_unmount(self) -> None:
-        if self._unsubscribe:
-            self._unsubscribe()
 
     # --- session -> screen ---------------------------------------------------------------------
 

@@ -50,6 +50,7 @@ from tm_tui.ui.serial.log import (
 )
 from tm_tui.ui.serial.view import ConsoleView
 from tm_tui.ui.widgets.prompt import SteadyInput
+from tm_tui.ui.widgets.session_signal import on_session_change
 from tm_tui.workbench.session import CONNECTION, ArmState
 
 DRAIN_S = 0.05  # at most this often the pane takes what the link thread pushed
@@ -208,7 +209,7 @@ class SerialPane(Vertical, can_focus=True):
 
     def on_mount(self) -> None:
         self.query_one("#serial-find").display = False
-        self._unsubscribe = self.session.subscribe(self._on_session)
+        on_session_change(self, self._on_session)
         self._hook()
         self._show_status()
         self._show_info()
@@ -228,7 +229,6 @@ class SerialPane(Vertical, can_focus=True):
             self.command_input.value = ""
 
     def on_unmount(self) -> None:
-        self._unsubscribe()
         if self._hooked is not None:
             self._hooked.remove_listener(self.hear)
         if self.console is not None:

@@ -43,6 +43,7 @@ from tm_tui.ui.waypoints.grid import (
     wide_width,
 )
 from tm_tui.ui.waypoints.runs import JOB_WORDS, ArmRuns
+from tm_tui.ui.widgets.session_signal import on_session_change
 from tm_tui.workbench.session import ACTUAL, MESSAGE, POSE, STOP, WAYPOINTS, Session
 
 FRAME_S = 0.05  # animation timer period: 20 frames a second is smooth enough in a terminal
@@ -73,7 +74,6 @@ class WaypointsPane(ProgramFiles, ArmRuns, Widget):
         self._poses: dict = {}  # waypoint -> FK pose, reused across edits
         self._select: int | None = None  # the row to select after the next sync
         self._editor = None
-        self._unsubscribe = None
         self._scene_key = None
         self._tips = None  # (program, tip points) for the path in the 3D view
         self.narrow_mode = "joints"
@@ -109,7 +109,7 @@ class WaypointsPane(ProgramFiles, ArmRuns, Widget):
 
     def on_mount(self) -> None:
         self.session = self.app.session
-        self._unsubscribe = self.session.subscribe(self._on_session)
+        on_session_change(self, self._on_session)
         self.query_one("#wp-progress").display = False
         self._columns_for(self.size.width or 80)
         self._sync()
@@ -122,8 +122,6 @@ class WaypointsPane(ProgramFiles, ArmRuns, Widget):
 
     def on_unmount(self) -> None:
         self._stop_timer()
-        if self._unsubscribe:
-            self._unsubscribe()
 
     def on_resize(self, event) -> None:
         if self._columns_for(event.size.width):
