@@ -1,7 +1,8 @@
 """The session driving the virtual TeachMover end to end: a real pty, the real serial code.
 
 The controller runs its jobs on a plain thread here; in the app they run on Textual thread
-workers and report back with ``call_from_thread`` (tested at the end).
+workers and report back through typed messages (tested at the end, and in
+test_arm_messages.py).
 """
 
 import asyncio

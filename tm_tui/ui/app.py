@@ -17,18 +17,20 @@ from collections.abc import Callable, Iterable, Mapping
 from functools import partial
 from pathlib import Path
 
+from textual import on
 from textual.actions import ActionParseResult
 from textual.app import App, ComposeResult, SystemCommand
 from textual.binding import Binding
 from textual.containers import Container
 from textual.dom import DOMNode, NoScreen
 from textual.lazy import Lazy
-from textual.message import Message
 from textual.screen import Screen
 from textual.widget import Widget
 from textual.widgets import ContentSwitcher, Tab, Tabs
 
 from tm_tui.core.arm import ArmProfile, default_profile
+from tm_tui.ui import arm_messages as arm
+from tm_tui.ui.arm_messages import message_for
 from tm_tui.ui.bindings import APP_BINDINGS
 from tm_tui.ui.command.pane import CommandPane
 from tm_tui.ui.dh.pane import DHAssistPane
@@ -40,6 +42,7 @@ from tm_tui.ui.widgets.help import HelpScreen
 from tm_tui.ui.widgets.key_footer import KeyFooter
 from tm_tui.ui.widgets.lazy_pane import LazyPane
 from tm_tui.ui.widgets.session_signal import session_signal
+from tm_tui.workbench.events import ArmEvent
 from tm_tui.workbench.session import Session
 
 FIRST_FRAME_ENV = "TM_TUI_FIRST_FRAME_FILE"
@@ -136,7 +139,7 @@ class TmTuiApp(KeysInOrder, App[int]):
             port=self.port,
             baud=self.baud,
             spawn=self._spawn,
-            post=self._post,
+            sink=self.deliver,
             speedup=self.speedup,
         )
         self.session.attach(self.controller)
@@ -146,27 +149,44 @@ class TmTuiApp(KeysInOrder, App[int]):
         """Run blocking serial work on a thread worker; the UI thread never waits on the port."""
         self.run_worker(fn, thread=True, group="arm", exit_on_error=False)
 
-    class RunOnUI(Message):
-        """A worker's result, to be applied to the session on the UI thread."""
-
-        def __init__(self, fn: Callable[[], None]) -> None:
-            super().__init__()
-            self.fn = fn
-
-    def _post(self, fn: Callable[[], None]) -> None:
-        """Run ``fn`` on the UI thread (the session is only ever changed there).
+    def deliver(self, event: ArmEvent) -> None:
+        """The controller's sink: a worker's result, as its typed message, to the UI thread
+        (the session is only ever changed there); on the UI thread already, at once.
 
         From a worker this posts a message rather than calling ``call_from_thread``: posting
         is just as thread-safe and ordered, but never blocks, so a worker finishing a move
         after the user quit cannot hold the process open waiting for a loop that has ended.
         """
         if threading.get_ident() == self._thread_id:
-            fn()
+            event.apply(self.session)
         else:
-            self.post_message(self.RunOnUI(fn))
+            self.post_message(message_for(event))
 
-    def on_tm_tui_app_run_on_ui(self, message: RunOnUI) -> None:
-        message.fn()
+    # each applies its event to the session (workbench/events.py says how), on the UI thread
+
+    @on(arm.ArmMoved)
+    def _arm_moved(self, message: arm.ArmMoved) -> None:
+        message.event.apply(self.session)  # Session.set_actual: the ghost, and a redraw
+
+    @on(arm.ConnectionChanged)
+    def _connection_changed(self, message: arm.ConnectionChanged) -> None:
+        message.event.apply(self.session)
+
+    @on(arm.ArmStateChanged)
+    def _arm_state_changed(self, message: arm.ArmStateChanged) -> None:
+        message.event.apply(self.session)
+
+    @on(arm.Said)
+    def _said(self, message: arm.Said) -> None:
+        message.event.apply(self.session)
+
+    @on(arm.JobFinished)
+    def _job_finished(self, message: arm.JobFinished) -> None:
+        message.event.apply(self.session)  # the callback that asked: done(result), failed(err)
+
+    @on(arm.Progress)
+    def _progress(self, message: arm.Progress) -> None:
+        message.event.apply(self.session)
 
     async def action_quit(self) -> None:
         # every pane's unsaved work (program, D-H table): save, discard or keep for later

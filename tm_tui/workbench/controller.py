@@ -4,8 +4,9 @@ Every serial exchange runs as a job on one lane (``lane.py``): jobs run one at a
 order, on a worker thread (the app's ``spawn`` starts a Textual thread worker), so at most one
 command is ever in flight and the UI thread never waits on the port. A new live-link move
 replaces a move that is still waiting, so a burst of jogs ends with the arm at the latest
-target, not replaying each one. Results go back to the session through ``post`` (the app's hop
-onto the UI thread).
+target, not replaying each one. Results go back as typed events (``events.py``: ``ArmMoved``,
+``ConnectionChanged``, ``JobFinished``, ...) handed to the one ``sink`` it was given (the app's
+hop onto the UI thread; without one, each is applied to the session at once).
 
 The serial console uses the same lane: ``run(job)`` runs ``job(ops)`` after whatever is queued
 (so a hand-typed command never interleaves with a Command-pane move), ``add_listener`` hears
@@ -22,6 +23,16 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
+from tm_tui.workbench.events import (
+    ArmEvent,
+    ArmMoved,
+    ArmStateChanged,
+    ConnectionChanged,
+    JobFinished,
+    Progress,
+    Said,
+    Sink,
+)
 from tm_tui.workbench.lane import ArmLane, Dropped, Job, JobDroppedError, thread_spawn
 from tm_tui.workbench.session import ArmState, Connection, Session
 
@@ -58,7 +69,7 @@ class ArmController:
         port: str | None = None,
         baud: int | None = None,
         spawn: Callable[[Job], None] = thread_spawn,
-        post: Callable[[Job], None] = lambda fn: fn(),
+        sink: Sink | None = None,
         speedup: float = 1.0,
         line_rate: bool = True,
     ):
@@ -70,7 +81,7 @@ class ArmController:
         self.symbol = self.profile.serial.command_symbol  # which arm on a daisy chain
         self.speedup = speedup
         self.line_rate = line_rate  # the virtual arm answers at the baud rate, like a real one
-        self._post_ui = post
+        self._sink: Sink = sink or (lambda event: event.apply(session))
         self.lane = ArmLane(spawn)
         self.server = None  # the virtual arm, when no port was given
         self.link = None
@@ -170,11 +181,10 @@ class ArmController:
                 self.stats.reads += 1
                 pos = self.ops.read_position()
             except Exception as exc:
-                err = exc
-                self._post(lambda: done(err))
+                self._post(JobFinished(done, exc))
                 return
             self._actual(pos)
-            self._post(lambda: done(pos))
+            self._post(JobFinished(done, pos))
 
         self.lane.submit(job)
 
@@ -234,7 +244,7 @@ class ArmController:
 
                 err = LinkError("no arm connected: choose a port and connect first")
                 if failed is not None:
-                    self._post(lambda: failed(err))
+                    self._post(JobFinished(failed, err))
                 return
             if moving:
                 self._state(ArmState.MOVING)
@@ -245,7 +255,7 @@ class ArmController:
                 from tm_tui.protocol.errors import LinkError
 
                 if failed is not None:  # first: the console says why before the header does
-                    self._post(lambda e=exc: failed(e))  # exc is unbound after except
+                    self._post(JobFinished(failed, exc))
                 if isinstance(exc, LinkError):
                     self._state(ArmState.ERROR, _why(exc))
                 elif moving:
@@ -255,7 +265,7 @@ class ArmController:
             if moving:
                 self._state(ArmState.IDLE, "")
             if done is not None:
-                self._post(lambda: done(result))
+                self._post(JobFinished(done, result))
 
         # Esc drops a waiting move
         self.lane.submit(lane_job, motion=moving, on_drop=self._dropped(failed))
@@ -327,26 +337,25 @@ class ArmController:
 
         def on_drop(why: str) -> None:
             err = JobDroppedError(f"{why}; nothing was sent")
-            self._post(lambda: tell(err))
+            self._post(JobFinished(tell, err))
 
         return on_drop
 
-    def _post(self, fn: Job) -> None:
+    def _post(self, event: ArmEvent) -> None:
         if not self._closed:  # after close nobody is listening
-            self._post_ui(fn)
+            self._sink(event)
 
     def _tell(self, connection: Connection) -> None:
-        self._post(lambda: self.session.set_connection(connection))
+        self._post(ConnectionChanged(connection))
 
     def _state(self, state: ArmState, message: str | None = None) -> None:
-        self._post(lambda: self.session.set_arm_state(state, message))
+        self._post(ArmStateChanged(state, message))
 
     def _say(self, text: str, level: str = "info") -> None:
-        self._post(lambda: self.session.say(text, level))
+        self._post(Said(text, level))
 
-    def _actual(self, pos) -> None:
-        q, g = tuple(pos.q_deg), float(pos.grip_mm)
-        self._post(lambda: self.session.set_actual(q, g))
+    def _actual(self, pos, *, adopt: bool = False) -> None:
+        self._post(ArmMoved(tuple(pos.q_deg), float(pos.grip_mm), adopt))
 
     def _connect_job(self) -> None:
         device = self.port
@@ -406,14 +415,7 @@ class ArmController:
             self._state(ArmState.ERROR, _why(exc))
             self._say(f"could not read the arm: {_why(exc)}", "error")
             return
-        q, g = tuple(pos.q_deg), float(pos.grip_mm)
-
-        def deliver() -> None:
-            self.session.set_actual(q, g)
-            if adopt:
-                self.session.adopt_actual()
-
-        self._post(deliver)
+        self._actual(pos, adopt=adopt)
 
     def _move_job(self, q_deg: tuple[float, ...], grip: float, *, read_first: bool) -> None:
         if self.ops is None:
@@ -452,21 +454,20 @@ class ArmController:
 
         def step(i: int, n: int) -> None:
             if progress is not None:
-                self._post(lambda: progress(i, n))
+                self._post(Progress(progress, i, n))
 
         try:
             result = self.ops.run_sequence(wps, speed, progress=step, cancel=self.cancel)
         except Exception as exc:
-            err = exc
-            self._state(ArmState.ERROR, _why(err))
-            self._say(f"the sequence stopped: {_why(err)}", "error")
+            self._state(ArmState.ERROR, _why(exc))
+            self._say(f"the sequence stopped: {_why(exc)}", "error")
             if done is not None:
-                self._post(lambda: done(err))
+                self._post(JobFinished(done, exc))
             return
         self._actual(result.position)
         self._state(ArmState.IDLE, "stopped" if result.cancelled else "")
         if done is not None:
-            self._post(lambda: done(result))
+            self._post(JobFinished(done, result))
 
     def _download_job(self, wps, speed, progress, done) -> None:
         if self.ops is None:
@@ -474,19 +475,18 @@ class ArmController:
 
         def step(i: int, n: int) -> None:
             if progress is not None:
-                self._post(lambda: progress(i, n))
+                self._post(Progress(progress, i, n))
 
         try:
             report = self.ops.download(wps, speed, progress=step, verify=True)
         except Exception as exc:
-            err = exc
-            if _link_fault(err):  # a refusal (too long, unsafe) leaves the link as it was
-                self._state(ArmState.ERROR, _why(err))
+            if _link_fault(exc):  # a refusal (too long, unsafe) leaves the link as it was
+                self._state(ArmState.ERROR, _why(exc))
             if done is not None:
-                self._post(lambda: done(err))
+                self._post(JobFinished(done, exc))
             return
         if done is not None:
-            self._post(lambda: done(report))
+            self._post(JobFinished(done, report))
 
     def _stored_job(self, done) -> None:
         if self.ops is None:
@@ -495,16 +495,15 @@ class ArmController:
         try:
             pos = self.ops.run_stored()
         except Exception as exc:
-            err = exc
-            fault = _link_fault(err)
-            self._state(ArmState.ERROR if fault else ArmState.IDLE, _why(err) if fault else "")
+            fault = _link_fault(exc)
+            self._state(ArmState.ERROR if fault else ArmState.IDLE, _why(exc) if fault else "")
             if done is not None:
-                self._post(lambda: done(err))
+                self._post(JobFinished(done, exc))
             return
         self._actual(pos)
         self._state(ArmState.IDLE, "")
         if done is not None:
-            self._post(lambda: done(pos))
+            self._post(JobFinished(done, pos))
 
 
 def _link_fault(exc: BaseException) -> bool:

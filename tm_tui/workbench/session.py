@@ -6,23 +6,30 @@ actual pose (drawn as a ghost), and the waypoints recorded so far.
 
 One keyboard jog, arrow by arrow (each is one call; the file it happens in on the right):
 
-    key: Textual hands it on in the order typed                          ui/keys.py
-    -> CommandPane.action_jog_axis (or action_jog on the selected row)  ui/command/pane.py
+    key: Textual hands it on in the order typed                     ui/keys.py
+    -> CommandPane.action_jog_axis (or action_jog on the selected row)
+                                                                    ui/command/pane.py
     -> Session.jog_axis -> set_target (core IK, each solution
-       safety-checked) -> _accept -> _flush (observers: the views redraw) workbench/session.py
-    -> if live-linked: ArmController.move                                workbench/controller.py
+       safety-checked) -> _accept -> _flush                         workbench/session.py
+    -> the app's one observer publishes session_changed; each widget's
+       on_session_change callback runs at once: the views redraw    ui/widgets/session_signal.py
+    -> if live-linked: ArmController.move                           workbench/controller.py
     -> ArmLane.submit(key="move"): a waiting move is replaced, so a burst
-       of jogs ends at the newest target; one job at a time, on a worker workbench/lane.py
+       of jogs ends at the newest target; one job at a time, on a worker
+                                                                    workbench/lane.py
     -> ArmOperations.move_to: read the counters, check the path, one
-       @STEP in flight -> reply                                          protocol/operations.py
-    -> post: the app's hop back onto the UI thread (a RunOnUI message)   ui/app.py
-    -> Session.set_actual (the ghost) -> _flush -> the views redraw      workbench/session.py
+       @STEP in flight -> reply                                     protocol/operations.py
+    -> ArmController._actual: an ArmMoved event to its sink         workbench/controller.py
+    -> TmTuiApp.deliver: posted as the ArmMoved message             ui/app.py, ui/arm_messages.py
+    -> TmTuiApp._arm_moved (@on, UI thread) -> ArmMoved.apply       ui/app.py, workbench/events.py
+    -> Session.set_actual (the ghost) -> _flush -> the views redraw
+                                                                    workbench/session.py
 
 Observers are plain callables ``fn(topics: frozenset[str])``; they run on the thread that
-changed the session. Every method here is meant for the UI thread; the arm controller's worker
-delivers its results through the ``post`` function it was given (the app's ``_post``, which
-posts a message to itself rather than blocking in ``call_from_thread``), so observers never
-run on a worker.
+changed the session. Every method here is meant for the UI thread: the arm controller's worker
+never calls one. It hands typed events (``events.py``) to the sink it was given, the app's
+``deliver``, which posts each as a Textual message rather than blocking in
+``call_from_thread``; the app applies it on the UI thread, so observers never run on a worker.
 """
 
 from __future__ import annotations
