@@ -165,3 +165,39 @@ def test_an_earlier_esc_does_not_cancel_the_next_run(virtual):
     wait_for(lambda: outcomes, what="the run")
     assert not outcomes[0].cancelled and outcomes[0].moves_done == outcomes[0].moves_total
     assert ctl.server.arm.counters[0] == 196  # trunk 10 deg: the waypoint was reached
+
+
+def test_the_worker_hands_back_typed_events_to_its_one_sink():
+    # what the app turns into messages: a move is MOVING, where the arm stands, IDLE; a failed
+    # job's error goes to its ``failed`` callback; nothing is applied behind the sink's back
+    from tm_tui.core.steps import joints_from_steps
+    from tm_tui.workbench.events import ArmMoved, ArmStateChanged, ConnectionChanged, JobFinished
+
+    session = Session()
+    events: list = []
+    ctl = ArmController(session, speedup=SPEEDUP, sink=events.append)
+    session.attach(ctl)
+    try:
+        ctl.connect()
+        wait_for(lambda: any(isinstance(e, ArmMoved) for e in events), what="connected")
+        assert isinstance(events[0], ConnectionChanged)
+        assert session.connection.state is ArmState.OFFLINE  # the sink applies, or nobody does
+        events.clear()
+        ctl.implement((20, 30, -50, 10, 0), 12)
+        wait_for(lambda: not ctl.lane.busy and ctl.stats.moves == 1, what="the move")
+        states = [e.state for e in events if isinstance(e, ArmStateChanged)]
+        assert states[0] is ArmState.MOVING and states[-1] is ArmState.IDLE
+        moved = [e for e in events if isinstance(e, ArmMoved)][-1]
+        q, grip = joints_from_steps(session.profile, ctl.server.arm.counters)
+        assert moved.q_deg == pytest.approx(q) and moved.grip_mm == grip
+        moved.apply(session)
+        assert session.actual[0] == pytest.approx(q)  # the session ends where the arm is
+        failed: list = []
+        ctl.run(lambda ops: ops.move_to((0, -35, 0, 0, 0), 0), failed=failed.append)
+        wait_for(lambda: any(isinstance(e, JobFinished) for e in events), what="the job")
+        (finished,) = [e for e in events if isinstance(e, JobFinished)]
+        assert finished.failed and isinstance(finished.outcome, CollisionError) and not failed
+        finished.apply(session)
+        assert failed == [finished.outcome]
+    finally:
+        ctl.close()
