@@ -7,7 +7,8 @@ import threading
 
 import pytest
 
-from tests.ui.test_arm import SPEEDUP, until
+from tests.ui.serial_helpers import until
+from tests.ui.test_arm import SPEEDUP
 from tm_tui.core.errors import CollisionError
 from tm_tui.core.steps import joints_from_steps
 from tm_tui.ui import arm_messages
@@ -31,13 +32,13 @@ async def test_a_finished_move_comes_back_as_arm_moved_and_the_session_ends_wher
     app = TmTuiApp(speedup=SPEEDUP)
     async with app.run_test(size=(120, 40), message_hook=arm_messages_heard(heard)) as pilot:
         s = app.session
-        assert await until(pilot, lambda: s.connection.state is ArmState.IDLE)
+        assert await until(lambda: s.connection.state is ArmState.IDLE)
         assert any(isinstance(m, arm_messages.ConnectionChanged) for m in heard)
         heard.clear()
         s.set_joints((20, 30, -50, 10, 0), 12)
         await pilot.press("i")  # implement: read, check, one @STEP
         ctl = app.controller
-        assert await until(pilot, lambda: ctl.stats.moves == 1 and not ctl.lane.busy)
+        assert await until(lambda: ctl.stats.moves == 1 and not ctl.lane.busy)
         await pilot.pause()
         moved = [m.event for m in heard if isinstance(m, arm_messages.ArmMoved)]
         stands = joints_from_steps(s.profile, ctl.server.arm.counters)
@@ -53,8 +54,8 @@ async def test_a_finished_move_comes_back_as_arm_moved_and_the_session_ends_wher
 async def test_a_job_that_fails_hands_its_error_to_its_failed_callback_on_the_ui_thread():
     heard: list = []
     app = TmTuiApp(speedup=SPEEDUP)
-    async with app.run_test(size=(100, 30), message_hook=arm_messages_heard(heard)) as pilot:
-        assert await until(pilot, lambda: app.session.connection.state is ArmState.IDLE)
+    async with app.run_test(size=(100, 30), message_hook=arm_messages_heard(heard)):
+        assert await until(lambda: app.session.connection.state is ArmState.IDLE)
         out: dict = {}
 
         def failed(err) -> None:
@@ -62,7 +63,7 @@ async def test_a_job_that_fails_hands_its_error_to_its_failed_callback_on_the_ui
 
         into_the_table = (0, -35, 0, 0, 0)
         app.controller.run(lambda ops: ops.move_to(into_the_table, 0), failed=failed)
-        assert await until(pilot, lambda: out)
+        assert await until(lambda: out)
         assert isinstance(out["err"], CollisionError) and out["ui thread"]
         finished = [m.event for m in heard if isinstance(m, arm_messages.JobFinished)]
         assert finished[-1].failed and finished[-1].outcome is out["err"]
