@@ -8,6 +8,7 @@ from __future__ import annotations
 import asyncio
 import os
 import tempfile
+from pathlib import Path
 
 from tm_tui.bench import Figure, median_time
 
@@ -26,11 +27,19 @@ def run(quick: bool = False) -> list[Figure]:
                 os.environ["XDG_STATE_HOME"] = saved
 
 
-def _long_program(session):
-    """The pick and place example repeated up to the arm's 53 steps."""
-    from tm_tui.core.program import load_program
+# the checkout's example; an installed tm-tui (no programs/ folder) makes a program of its own
+EXAMPLE = Path(__file__).resolve().parents[2] / "programs" / "waypoints" / "pick_and_place.toml"
 
-    example = load_program("programs/waypoints/pick_and_place.toml", session.profile)
+
+def _long_program(session):
+    """The pick and place example repeated up to the arm's 53 steps (from any folder)."""
+    from tm_tui.core.program import Waypoint, load_program
+
+    if EXAMPLE.is_file():
+        example = load_program(EXAMPLE, session.profile)
+    else:  # a sweep of the trunk with the arm folded over the table: safe, like the example
+        sweep = [Waypoint((t, 30.0, -60.0, 0.0, 0.0), 10.0) for t in range(-40, 41, 10)]
+        example = session.program.with_waypoints([session.program.waypoints[0], *sweep])
     rows = list(example.waypoints)
     while len(rows) < session.profile.program_steps:
         rows += example.waypoints[1:]
