@@ -10,7 +10,6 @@ The readers of profiles, programs and D-H tables all check through ``key_error``
 from __future__ import annotations
 
 import errno
-import hashlib
 import math
 import os
 import re
@@ -419,13 +418,19 @@ class FileStamp:
         except (OSError, ValueError):  # a symlink loop, a NUL in the name
             return cls(0, 0, "")
         try:
-            digest = hashlib.sha256(read_file_bytes(path, FileFormatError)).hexdigest()
+            digest = _sha256(read_file_bytes(path, FileFormatError))
         except FileFormatError:
             digest = ""
         return cls(st.st_size, st.st_mtime_ns, digest)
 
     def same_content(self, other: FileStamp | None) -> bool:
         return other is not None and bool(self.sha256) and other.sha256 == self.sha256
+
+
+def _sha256(data: bytes) -> str:
+    import hashlib  # here: only saving and the stale-file check need it (start-up stays light)
+
+    return hashlib.sha256(data).hexdigest()
 
 
 def same_file(a: Path | str, b: Path | str) -> bool:
@@ -497,7 +502,7 @@ def atomic_write_text(path: Path | str, text: str, *, expect: Any = UNCHECKED) -
             os.close(dfd)
     except OSError:
         pass
-    return FileStamp(st.st_size, st.st_mtime_ns, hashlib.sha256(data).hexdigest())
+    return FileStamp(st.st_size, st.st_mtime_ns, _sha256(data))
 
 
 # A save's temporary file is held under an exclusive flock from its creation to its rename,
