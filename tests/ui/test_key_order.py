@@ -82,8 +82,9 @@ class Panes:
             letter = "xyz"[self.typed]
             self.typed += 1
             self.app.write(FKEY[target] + letter.encode())
-            # what was typed before may stay or be replaced (the line selects it on focus)
-            ok = self.app.wait_for(lambda s: re.fullmatch(f"[xyz]*{letter}", _serial_line(s)))
+            # what was typed on earlier visits stays: coming back does not select it
+            typed = "xyz"[: self.typed]
+            ok = self.app.wait_for(lambda s: _serial_line(s) == typed)
         assert ok, f"{source} -> {target}: the key did not act in {target}:\n{self.screen()}"
 
 

@@ -14,6 +14,7 @@ from textual.app import ComposeResult
 from textual.containers import Horizontal, Vertical
 from textual.widget import Widget
 from textual.widgets import Input
+from textual.widgets.input import Selection
 
 from tm_tui.core.typed_target import HINT
 from tm_tui.ui.command.bindings import COMMAND_BINDINGS
@@ -204,6 +205,8 @@ class CommandPane(Widget, can_focus=True):
         # at once, not on the next idle (``focus()``): keys typed right after t (a paste, a
         # slow link) are already waiting, and none of them may reach the pane as a jog
         self.screen.set_focus(prompt.box)
+        box = prompt.box  # the last target is a default, as in every prompt: typing replaces it
+        box.selection = Selection(0, len(box.value))
 
     @on(Input.Submitted, "#target-input")
     def _typed_target(self, event: Input.Submitted) -> None:

@@ -22,6 +22,13 @@ class SteadyInput(Input):
 
     cursor_blink = reactive(False, init=False)
 
+    def __init__(self, *args, **kwargs) -> None:
+        # Textual selects a box's text whenever it takes the focus: coming back to the Serial
+        # pane (F5) the next key would silently replace a half-typed command. A box keeps what
+        # was typed; only a prompt's default is selected, once (``PromptInput``).
+        kwargs.setdefault("select_on_focus", False)
+        super().__init__(*args, **kwargs)
+
 
 class PromptInput(SteadyInput):
     """The text box of every prompt: the value it opens with is a default and is selected, so
