@@ -26,9 +26,27 @@ def add_parser(sub) -> argparse.ArgumentParser:
     return p
 
 
+def line_lines(profile, program) -> list[str]:
+    """One line per line move: its length, pieces, how close the executed path keeps to it."""
+    from tm_tui.core.line_move import LinePlan, line_plans
+
+    out = []
+    tol = profile.lines.tolerance_mm
+    for i, plan in line_plans(profile, program).items():
+        if isinstance(plan, LinePlan):
+            out.append(
+                f"line move {i} -> {i + 1}: {plan.length_mm:.0f} mm at {plan.tip_speed:g} mm/s "
+                f"in {plan.pieces} piece{'s' * (plan.pieces != 1)} (stored steps), the tip "
+                f"within {plan.stray_mm:.2f} mm of the line (tolerance {tol:g} mm)"
+            )
+        else:
+            out.append(f"line move {i} -> {i + 1}: REFUSED: {plan}")
+    return out
+
+
 def run(args: argparse.Namespace) -> int:
     from tm_tui.core.plan import format_seconds, program_seconds
-    from tm_tui.core.program import pose_of
+    from tm_tui.core.program import pose_of, stored_step_count
     from tm_tui.core.teachmover import TeachMover
 
     checked = load_checked(args)
@@ -36,7 +54,11 @@ def run(args: argparse.Namespace) -> int:
     arm = TeachMover(profile)
     seconds = program_seconds(profile, program)
     n, cap = len(program.waypoints), profile.program_steps
-    fits = n <= cap
+    stored = stored_step_count(profile, program)
+    fits = stored <= cap
+    from tm_tui.core.line_move import piece_counts
+
+    pieces = piece_counts(profile, program)
     if args.json:
         print_json(
             {
@@ -57,6 +79,8 @@ def run(args: argparse.Namespace) -> int:
                             )
                         ),
                         "speed": program.speed_of(i),
+                        "move": wp.move,
+                        "stored_steps": pieces[i],
                         "note": wp.note,
                     }
                     for i, (wp, r) in enumerate(
@@ -67,6 +91,7 @@ def run(args: argparse.Namespace) -> int:
                 "loop": {"kind": loop.kind, "message": loop.message},
                 "run_seconds": seconds,
                 "fits_memory": fits,
+                "stored_steps": stored,
                 "memory_steps": cap,
             }
         )
@@ -74,12 +99,16 @@ def run(args: argparse.Namespace) -> int:
     print(f"{program.name}: {n} waypoints, {args.file}")
     for line in checked.lines():
         print(line)
+    for line in line_lines(profile, program):
+        print(line)
     if seconds is not None:
         print(f"run time about {format_seconds(seconds)} (speed model of {profile.name})")
+    lines = f" ({n} waypoints, line moves in pieces)" if stored != n else ""
     if fits:
-        print(f"fits the arm's memory: {n} of {cap} steps")
+        print(f"fits the arm's memory: {stored} of {cap} steps{lines}")
     else:
-        print(f"too long for the arm's memory ({n} waypoints, {cap} steps): run it online")
+        what = f"{n} waypoints" if stored == n else f"{stored} stored steps for {n} waypoints"
+        print(f"too long for the arm's memory ({what}, {cap} steps): run it online")
     if checked.ok:
         print("ok: safe to run")
     else:

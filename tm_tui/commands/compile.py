@@ -70,4 +70,21 @@ def run(args: argparse.Namespace) -> int:
         warn(f"cannot compile {args.file}: {exc}")
         return EXIT_FAILED
     sys.stdout.write(join_lines(lines, args.eol))
+    if args.offline:
+        _say_line_steps(profile, program)
     return EXIT_OK
+
+
+def _say_line_steps(profile, program) -> None:
+    """On stderr (stdout is the lines): which stored steps each line move takes."""
+    from tm_tui.core.line_move import piece_counts
+
+    step = 1
+    for i, count in enumerate(piece_counts(profile, program)):
+        if program.waypoints[i].is_line:
+            steps = f"step {step}" if count == 1 else f"steps {step}..{step + count - 1}"
+            warn(
+                f"the line move to waypoint {i + 1} takes {count} stored {steps.split()[0]}"
+                f" ({steps})"
+            )
+        step += count

@@ -1,8 +1,9 @@
 """``tm-tui send FILE --port P``: run a waypoint program on the arm, or store it in its memory.
 
-Online: the arm goes home, then to each waypoint in turn, one @STEP each, every move checked
-(from where the arm actually stands) before the first byte is sent. Offline (``--offline``): one
-@QWRITE per waypoint, then @QDUMP to verify; ``--run`` then plays it with @RUN. Progress goes to
+Online: the arm goes home, then to each waypoint in turn, one @STEP each (a line move one per
+piece, reply-paced), every move checked (from where the arm actually stands) before the first
+byte is sent. Offline (``--offline``): one @QWRITE per stored step (a line move's pieces are
+steps too), then @QDUMP to verify; ``--run`` then plays it with @RUN. Progress goes to
 stderr. Ctrl-C stops an online run after the move under way: nothing further is sent (a second
 Ctrl-C stops waiting for the arm).
 """
@@ -76,11 +77,14 @@ class ProgressBar:
             sys.stderr.write("\n")
 
 
-def _labels(program) -> list[str]:
-    return [
-        f"waypoint {i + 1}" + (f" ({wp.note})" if wp.note else "")
-        for i, wp in enumerate(program.waypoints)
-    ]
+def _labels(program, rows) -> list[str]:
+    """One label per executed step: "waypoint 3 (note)", a line's pieces "..., piece 2 of 5"."""
+    out = []
+    for row in rows:
+        note = program.waypoints[row.index].note
+        label = f"waypoint {row.number}" + (f" ({note})" if note else "")
+        out.append(label + (f", line piece {row.piece} of {row.pieces}" if row.pieces > 1 else ""))
+    return out
 
 
 def _explain(exc: BaseException) -> str:
@@ -88,9 +92,8 @@ def _explain(exc: BaseException) -> str:
 
 
 def run(args: argparse.Namespace) -> int:
-    from dataclasses import replace
-
     from tm_tui.core.errors import TmTuiError
+    from tm_tui.core.line_move import executed_steps
     from tm_tui.core.plan import plan_moves
     from tm_tui.core.program import ProgramTooLongError, check_fits_memory
     from tm_tui.protocol.link import Link
@@ -118,8 +121,9 @@ def run(args: argparse.Namespace) -> int:
         except ProgramTooLongError as exc:
             warn(f"cannot download {args.file}: {exc}; nothing was sent")
             return EXIT_FAILED
-    # every speed resolved here, so the arm gets exactly what the program says
-    rows = [replace(wp, speed=program.speed_of(i)) for i, wp in enumerate(program.waypoints)]
+    # every speed resolved here, so the arm gets exactly what the program says; a line move is
+    # its pieces, each a joint move at the speed setting its tip speed needs
+    rows = executed_steps(profile, program)
     try:
         link = Link.open(port, baud)
     except TmTuiError as exc:
@@ -140,7 +144,8 @@ def run(args: argparse.Namespace) -> int:
 
 def _online(ops, program, rows, seconds) -> int:
     cancel = threading.Event()
-    bar = ProgressBar("send", _labels(program), seconds)
+    labels = _labels(program, rows)
+    bar = ProgressBar("send", labels, seconds)
 
     def stop(signum, frame) -> None:
         if cancel.is_set():  # a second Ctrl-C: stop waiting for the arm
@@ -158,7 +163,7 @@ def _online(ops, program, rows, seconds) -> int:
         bar.end_line()
         warn(
             f"stopped after {result.moves_done} of {result.moves_total} moves; nothing further "
-            f"was sent. The arm stands at waypoint {max(result.moves_done, 1)}."
+            f"was sent. The arm stands at {labels[max(result.moves_done, 1) - 1]}."
         )
         return EXIT_STOPPED
     after = ops.read_position()
@@ -169,7 +174,7 @@ def _online(ops, program, rows, seconds) -> int:
         )
         return EXIT_FAILED
     print(
-        f"done: {result.moves_total} moves; the arm is at waypoint {len(rows)}, "
+        f"done: {result.moves_total} moves; the arm is at waypoint {len(program.waypoints)}, "
         f"counters {','.join(map(str, after.steps))}",
         file=sys.stderr,
     )
@@ -177,7 +182,8 @@ def _online(ops, program, rows, seconds) -> int:
 
 
 def _download(ops, program, rows, args) -> int:
-    bar = ProgressBar("download", [f"step {i + 1}" for i in range(len(rows))])
+    labels = _labels(program, rows)
+    bar = ProgressBar("download", [f"step {i + 1} ({lb})" for i, lb in enumerate(labels)])
     report = ops.download(rows, progress=bar, verify=not args.no_verify)
     if not report.ok:
         warn("the arm's memory does not hold what was written:")

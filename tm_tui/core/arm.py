@@ -87,6 +87,14 @@ class SpeedModel:
         """
         return abs(int(half_steps)) / self.half_steps_per_second(speed)
 
+    def speed_for_rate(self, half_steps_per_second: float) -> int:
+        """The fastest setting whose rate is no more than ``half_steps_per_second``, kept
+        within min..max (a line move's pieces: its tip speed turned into a setting)."""
+        if not half_steps_per_second > 0:
+            return self.min
+        delay = math.ceil(1e6 / (half_steps_per_second * self.tick_us) - 1e-9)
+        return int(min(max(255 - delay, self.min), self.max))
+
 
 @dataclass(frozen=True)
 class SerialSettings:
@@ -119,6 +127,18 @@ class CollisionModel:
 
 
 @dataclass(frozen=True)
+class LineMoves:
+    """How straight-line moves are cut into joint moves (``core/line_move.py``).
+
+    ``tolerance_mm``: the furthest the executed tip path may stray from the straight line;
+    ``tip_speed_mm_s``: the tip speed of a line move that names none.
+    """
+
+    tolerance_mm: float = 1.0
+    tip_speed_mm_s: float = 25.0
+
+
+@dataclass(frozen=True)
 class ArmProfile:
     name: str
     geometry: Geometry
@@ -128,6 +148,7 @@ class ArmProfile:
     serial: SerialSettings
     program_steps: int
     collision: CollisionModel
+    lines: LineMoves = field(default_factory=LineMoves)
     source: str = field(default="built-in", compare=False)
 
     def joint(self, name: str) -> JointSpec:
@@ -174,6 +195,8 @@ MAX_JOINT_DEG = 720.0  # two turns either way
 STEPS_PER_UNIT = (0.01, 100_000.0)  # half-steps per degree or per inch of grip
 TICK_US = (1.0, 10_000.0)  # the speed model's delay tick: 1 us .. 10 ms per count
 PATH_STEP_MM = (0.1, 50.0)
+LINE_TOLERANCE_MM = (0.05, 50.0)  # finer than a half-step at the tip cannot be met
+TIP_SPEED_MM_S = (0.1, 1000.0)
 PROGRAM_STEPS = (1, 255)  # the @QWRITE step number is one byte
 # The longest move the joint ranges allow (every joint end to end) must be checkable in well
 # under a second; a profile whose path step would need more samples than this is refused.
@@ -249,6 +272,7 @@ _TOP_KEYS = (
     "serial",
     "memory",
     "collision",
+    "lines",
 )
 
 
@@ -333,9 +357,22 @@ def profile_from_dict(
     collision = _section(CollisionModel, data.get("collision", {}), "collision", fail)
     _check_collision(collision, geometry, fail)
 
+    lines = _section(LineMoves, data.get("lines", {}), "lines", fail)
+    _check_range(lines.tolerance_mm, "lines.tolerance_mm", fail, *LINE_TOLERANCE_MM, unit="mm")
+    _check_range(lines.tip_speed_mm_s, "lines.tip_speed_mm_s", fail, *TIP_SPEED_MM_S)
+
     reject_unknown(data, _TOP_KEYS, where="", fail=fail)
     profile = ArmProfile(
-        name, geometry, tuple(joints), grip, speed, serial, steps, collision, source=str(path)
+        name,
+        geometry,
+        tuple(joints),
+        grip,
+        speed,
+        serial,
+        steps,
+        collision,
+        lines,
+        source=str(path),
     )
     _check_path_samples(profile, fail)
     return profile

@@ -8,6 +8,10 @@ lives in ``tm_tui.protocol`` (``tmc.py``); the numbers are decided here.
 All six motors of one @STEP start and finish together, so a move is a straight line in motor
 steps (and so in joint angles, a linear map of them), taking as long as its longest travel
 needs at its speed. ``Timeline`` samples that motion for the animation and for progress.
+
+A line move (``core/line_move.py``) is several such moves, one per piece: every function here
+works on the executed steps (``executed_steps``), so the @STEP lines, the stored steps, the run
+time and the animation all hold the pieces.
 """
 
 from __future__ import annotations
@@ -21,6 +25,7 @@ import numpy as np
 
 from tm_tui.core.arm import ArmProfile
 from tm_tui.core.errors import JointLimitError, StepRangeError
+from tm_tui.core.line_move import executed_steps
 from tm_tui.core.program import Program, ProgramEditError, check_fits_memory
 from tm_tui.core.steps import joints_from_steps_batch, relative_steps, steps_from_joints
 
@@ -29,13 +34,15 @@ ZERO_STEPS = (0, 0, 0, 0, 0, 0)
 
 @dataclass(frozen=True)
 class Move:
-    """The move to one waypoint."""
+    """The move to one waypoint, or one piece of a line move to it."""
 
     number: int  # the waypoint's number, 1 = home
     speed: int
     target: tuple[int, ...]  # absolute half-steps after the move
     relative: tuple[int, ...]  # the @STEP arguments
     seconds: float  # how long the arm takes (the profile's speed model)
+    piece: int = 1  # of a line move: which piece (1..pieces)
+    pieces: int = 1
 
     @property
     def longest(self) -> int:
@@ -65,13 +72,25 @@ def plan_moves(
     """
     moves = []
     current = tuple(int(v) for v in start_steps)
-    for i, target in enumerate(waypoint_targets(profile, program)):
+    targets = _step_targets(profile, program)  # first: names a waypoint out of range
+    for step, target in zip(executed_steps(profile, program), targets, strict=True):
         rel = relative_steps(target, current)
-        sp = program.speed_of(i)
-        secs = profile.speed.move_seconds(max(abs(v) for v in rel), sp)
-        moves.append(Move(i + 1, sp, target, rel, secs))
+        secs = profile.speed.move_seconds(max(abs(v) for v in rel), step.speed)
+        moves.append(Move(step.number, step.speed, target, rel, secs, step.piece, step.pieces))
         current = target
     return moves
+
+
+def _step_targets(profile: ArmProfile, program: Program) -> list[tuple[int, ...]]:
+    """Absolute half-step targets of every executed step (a line's pieces included)."""
+    waypoint_targets(profile, program)  # a waypoint out of range is named as the waypoint
+    out = []
+    for step in executed_steps(profile, program):
+        try:
+            out.append(steps_from_joints(profile, step.q_deg, step.grip_mm))
+        except (JointLimitError, StepRangeError) as exc:
+            raise ProgramEditError(f"{step.label}: {exc}") from None
+    return out
 
 
 @dataclass(frozen=True)
@@ -87,8 +106,10 @@ def plan_download(profile: ArmProfile, program: Program) -> list[DownloadStep]:
     """The @QWRITE steps of a program; ProgramTooLongError when memory cannot hold it."""
     check_fits_memory(profile, program)
     return [
-        DownloadStep(i + 1, program.speed_of(i), target)
-        for i, target in enumerate(waypoint_targets(profile, program))
+        DownloadStep(i + 1, step.speed, target)
+        for i, (target, step) in enumerate(
+            zip(_step_targets(profile, program), executed_steps(profile, program), strict=True)
+        )
     ]
 
 
@@ -149,7 +170,10 @@ class Timeline:
         self.profile = profile
         self.moves = plan_moves(profile, program, start_steps)
         self._points = np.array([start_steps, *(m.target for m in self.moves)], float)
-        durations = [max(m.seconds, min_move_s) for m in self.moves]
+        # a line's pieces share their waypoint: a frame's index is the waypoint's
+        self._waypoint_of = np.array([m.number - 1 for m in self.moves], int)
+        self._arrivals = [i for i, m in enumerate(self.moves) if m.piece == m.pieces]
+        durations = [max(m.seconds, min_move_s if m.pieces == 1 else 0.0) for m in self.moves]
         self._ends = np.cumsum(durations)
         self.duration = float(self._ends[-1]) if len(durations) else 0.0
         self._arm_seconds = np.array([m.seconds for m in self.moves], float)
@@ -168,8 +192,8 @@ class Timeline:
 
     @cached_property
     def waypoint_times(self) -> tuple[float, ...]:
-        """When the arm arrives at each waypoint."""
-        return tuple(float(t) for t in self._ends)
+        """When the arm arrives at each waypoint (the end of a line's last piece)."""
+        return tuple(float(self._ends[i]) for i in self._arrivals)
 
     def _locate(self, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         t = np.clip(np.asarray(t, float), 0.0, self.duration)
@@ -194,10 +218,22 @@ class Timeline:
             min(max(float(t), 0.0), self.duration),
             tuple(float(v) for v in Q[0]),
             float(G[0]),
-            int(idx[0]),
-            float(frac[0]),
+            int(self._waypoint_of[int(idx[0])]),
+            self._fraction_of_waypoint(int(idx[0]), float(frac[0])),
         )
+
+    def _fraction_of_waypoint(self, move: int, frac: float) -> float:
+        """How much of the move to the waypoint is done: a line's pieces count together."""
+        m = self.moves[move]
+        if m.pieces == 1:
+            return frac
+        first = move - (m.piece - 1)
+        start = float(self._ends[first - 1]) if first > 0 else 0.0
+        span = float(self._ends[first + m.pieces - 1]) - start
+        here = float(self._ends[move - 1]) if move > 0 else 0.0
+        now = here + frac * (float(self._ends[move]) - here)
+        return 1.0 if span <= 0 else min(1.0, max(0.0, (now - start) / span))
 
     def index_at(self, t: float) -> int:
         """0-based index of the waypoint being moved to at time ``t``."""
-        return min(bisect.bisect_left(self.waypoint_times, t), len(self.moves) - 1)
+        return min(bisect.bisect_left(self.waypoint_times, t), len(self.waypoint_times) - 1)

@@ -67,7 +67,10 @@ PROGRAM_FORMAT = "tm-tui-program"
 PROGRAM_VERSION = 1
 PROGRAM_SUFFIX = ".toml"
 JOINT_KEYS = tuple(f"{name}_deg" for name in JOINT_NAMES)
-WAYPOINT_KEYS = ("note", *JOINT_KEYS, "grip_mm", "speed")
+WAYPOINT_KEYS = ("note", "move", *JOINT_KEYS, "grip_mm", "speed", "tip_speed_mm_s")
+JOINT_MOVE = "joint"  # all motors step together: the tip follows a curve
+LINE_MOVE = "line"  # the tip goes straight from the previous waypoint (core/line_move.py)
+MOVE_TYPES = (JOINT_MOVE, LINE_MOVE)
 TOP_KEYS = ("format", "version", "name", "description", "profile", "default_speed", "waypoint")
 MAX_WAYPOINTS = 9999
 DECIMALS = 4  # kept precision of angles (deg) and grip (mm): 0.001 mm at the tip
@@ -111,12 +114,20 @@ def _clean(value: float) -> float:
 
 @dataclass(frozen=True)
 class Waypoint:
-    """One row of a program: joints (deg), grip opening (mm), speed of the move to it."""
+    """One row of a program: joints (deg), grip opening (mm), speed of the move to it.
+
+    ``move`` is how the arm gets here from the previous waypoint: "joint" (every motor steps
+    together, the tip follows a curve) or "line" (the tip goes straight, at ``tip_speed`` mm/s;
+    None: the profile's ``lines.tip_speed_mm_s``). A line has no ``speed``: its pieces' speed
+    settings come from its tip speed.
+    """
 
     q_deg: tuple[float, float, float, float, float]
     grip_mm: float = 0.0
     speed: int | None = None  # None: the program's default speed
     note: str = ""
+    move: str = JOINT_MOVE
+    tip_speed: float | None = None  # mm/s, line moves only
 
     def __post_init__(self) -> None:
         q = tuple(_clean(v) for v in self.q_deg)
@@ -129,6 +140,12 @@ class Waypoint:
                 raise ValueError(f"speed must be a whole number, got {self.speed!r}")
             object.__setattr__(self, "speed", int(self.speed))
         object.__setattr__(self, "note", str(self.note))
+        if self.tip_speed is not None:
+            object.__setattr__(self, "tip_speed", _clean(self.tip_speed))
+
+    @property
+    def is_line(self) -> bool:
+        return self.move == LINE_MOVE
 
     @classmethod
     def home(cls, speed: int | None = None, note: str = "home") -> Waypoint:
@@ -267,6 +284,7 @@ def validate_waypoint(profile: ArmProfile, waypoint: Waypoint, number: int) -> N
     why = text_problem(waypoint.note, "the note")
     if why:
         raise WaypointError(number, "note", why)
+    _validate_move(profile, waypoint, number)
     if number == 1 and not waypoint.is_home:
         key = next(
             (k for k, v in zip(JOINT_KEYS, waypoint.q_deg, strict=True) if v != 0.0), "grip_mm"
@@ -276,6 +294,43 @@ def validate_waypoint(profile: ArmProfile, waypoint: Waypoint, number: int) -> N
             key,
             "waypoint 1 must be home (every joint 0 deg, grip 0 mm): the arm's counters are "
             "zeroed there and every run starts there; add your first position as waypoint 2",
+        )
+
+
+def _validate_move(profile: ArmProfile, waypoint: Waypoint, number: int) -> None:
+    """The move type and its speed: a line has a tip speed, a joint move a speed setting."""
+    from tm_tui.core.arm import TIP_SPEED_MM_S
+
+    if waypoint.move not in MOVE_TYPES:
+        raise WaypointError(
+            number,
+            "move",
+            f'move must be "joint" or "line", got {show_value(waypoint.move)}',
+        )
+    if waypoint.is_line:
+        if number == 1:
+            raise WaypointError(
+                number,
+                "move",
+                "the move to waypoint 1 (home) is a joint move: the arm may start anywhere",
+            )
+        if waypoint.speed is not None:
+            raise WaypointError(
+                number,
+                "speed",
+                "a line move has no speed setting: give its tip speed as tip_speed_mm_s (mm/s)",
+            )
+    elif waypoint.tip_speed is not None:
+        raise WaypointError(
+            number,
+            "tip_speed_mm_s",
+            'tip_speed_mm_s is the speed of a line move: add move = "line", or use speed',
+        )
+    v = waypoint.tip_speed
+    lo, hi = TIP_SPEED_MM_S
+    if v is not None and not (math.isfinite(v) and lo <= v <= hi):
+        raise WaypointError(
+            number, "tip_speed_mm_s", f"tip speed {v:g} mm/s is outside {lo:g}..{hi:g} mm/s"
         )
 
 
@@ -299,12 +354,31 @@ def validate_program(profile: ArmProfile, program: Program) -> None:
         validate_waypoint(profile, wp, number)
 
 
+def stored_step_count(profile: ArmProfile, program: Program) -> int:
+    """How many steps the program takes in the arm's memory: one per joint move, one per piece
+    of each line move (``core/line_move.py``; a line that cannot be planned counts as one, the
+    safety check refuses it)."""
+    if not any(wp.is_line for wp in program.waypoints):
+        return len(program.waypoints)
+    from tm_tui.core.line_move import piece_counts
+
+    return sum(piece_counts(profile, program))
+
+
 def check_fits_memory(profile: ArmProfile, program: Program) -> None:
     """Raise ProgramTooLongError when the program cannot be downloaded to the arm's memory."""
     n, cap = len(program.waypoints), profile.program_steps
-    if n > cap:
+    steps = stored_step_count(profile, program)
+    if steps > cap:
+        joints = sum(not wp.is_line for wp in program.waypoints)
+        head = (
+            f"the program has {n} waypoints"
+            if steps == n
+            else f"the program takes {steps} stored steps for {n} waypoints (its line moves "
+            f"take {steps - joints})"
+        )
         raise ProgramTooLongError(
-            f"the program has {n} waypoints but the arm's memory holds {cap} steps "
+            f"{head} but the arm's memory holds {cap} steps "
             f"(profile memory.program_steps); shorten it or run it online"
         )
 
@@ -318,6 +392,9 @@ class _Resolved:
     grip_mm: float
     speed: int
     name: str
+    via: tuple = ()  # a line move's piece ends before this waypoint
+    seconds: float | None = None  # a line move's time (its pieces at their speeds)
+    refused: Any = None  # a SafetyResult: the line cannot be made at all
 
 
 def safety_report(
@@ -334,7 +411,24 @@ def safety_report(
         _Resolved(wp.q_deg, wp.grip_mm, program.speed_of(i), wp.note)
         for i, wp in enumerate(program.waypoints)
     ]
+    if any(wp.is_line for wp in program.waypoints):
+        rows = _with_lines(profile, program, rows)
     return check_program(profile, rows, tuple(start_q_deg), start_grip_mm)
+
+
+def _with_lines(profile: ArmProfile, program: Program, rows: list[_Resolved]) -> list[_Resolved]:
+    """The rows with each line move's pieces (or why it cannot be made) for the safety check."""
+    from tm_tui.core.line_move import LineMoveError, line_plans
+    from tm_tui.core.safety import SafetyResult
+
+    for i, plan in line_plans(profile, program).items():
+        if isinstance(plan, LineMoveError):
+            why = str(plan).split(": ", 1)[1]  # the waypoint is the row's own
+            refused = SafetyResult("limit", why, fraction=plan.fraction, reason="line")
+            rows[i] = replace(rows[i], refused=refused)
+        else:
+            rows[i] = replace(rows[i], via=plan.points[:-1], seconds=sum(plan.seconds))
+    return rows
 
 
 def waypoint_statuses(report) -> list[str]:
@@ -400,7 +494,9 @@ def program_from_dict(
         grip = get(row, "grip_mm", float, where)
         speed = get(row, "speed", int, where, None)
         note = get(row, "note", str, where, "")
-        wp = Waypoint(q, grip, speed, note)
+        move = get(row, "move", str, where, JOINT_MOVE)
+        tip_speed = get(row, "tip_speed_mm_s", float, where, None)
+        wp = Waypoint(q, grip, speed, note, move, tip_speed)
         try:
             validate_waypoint(profile, wp, number)
         except WaypointError as exc:
@@ -450,11 +546,15 @@ def dumps_program(program: Program) -> str:
         out.append("\n[[waypoint]]\n")
         if wp.note:
             out.append(f"note = {_toml_str(wp.note)}\n")
+        if wp.is_line:  # joint moves write no key: a file from before line moves reads the same
+            out.append(f"move = {_toml_str(wp.move)}\n")
         for key, value in zip(JOINT_KEYS, wp.q_deg, strict=True):
             out.append(f"{key} = {_toml_float(value)}\n")
         out.append(f"grip_mm = {_toml_float(wp.grip_mm)}\n")
         if wp.speed is not None:
             out.append(f"speed = {int(wp.speed)}\n")
+        if wp.tip_speed is not None:
+            out.append(f"tip_speed_mm_s = {_toml_float(wp.tip_speed)}\n")
     return "".join(out)
 
 

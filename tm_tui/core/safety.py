@@ -43,13 +43,19 @@ from __future__ import annotations
 
 import math
 from collections.abc import Iterable, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any
 
 import numpy as np
 
 from tm_tui.core.arm import MM_PER_INCH, ArmProfile
-from tm_tui.core.errors import CollisionError, JointLimitError, StepRangeError, TmTuiError
+from tm_tui.core.errors import (
+    CollisionError,
+    JointLimitError,
+    StepRangeError,
+    TmTuiError,
+    UnreachableError,
+)
 from tm_tui.core.steps import (
     INT16_MAX,
     INT16_MIN,
@@ -123,7 +129,7 @@ class SafetyResult:
     samples: int = 1
     # (joint or motor, value, low, high, unit) for a "limit" result
     limit: tuple[str, float, float, float, str] | None = None
-    reason: str = "ok"  # "ok", "joint_limit", "step_range", "collision"
+    reason: str = "ok"  # "ok", "joint_limit", "step_range", "collision", "line"
 
     def __bool__(self) -> bool:
         return self.kind == "ok"
@@ -139,6 +145,8 @@ class SafetyResult:
         err: TmTuiError
         if self.kind == "collision":
             err = CollisionError(self.message)
+        elif self.reason == "line":  # a line move the arm cannot make (core/line_move.py)
+            err = UnreachableError("line", self.message)
         elif self.reason == "step_range" or self.limit is None:
             err = StepRangeError(self.message)
         else:
@@ -1006,7 +1014,12 @@ def check_program(
     start_grip_mm: float = 0.0,
 ) -> ProgramReport:
     """Check every waypoint (``.q_deg``, ``.grip_mm``, optional ``.speed`` and ``.name``) and
-    every move between them, starting with the move from ``start_q_deg`` (home by default)."""
+    every move between them, starting with the move from ``start_q_deg`` (home by default).
+
+    A line move is checked as the arm makes it: a waypoint's optional ``.via`` holds the ends
+    of its line's pieces before the waypoint itself ((joints deg, grip mm) each), and every
+    piece is swept as the joint move it is; ``.seconds`` then gives its time. ``.refused`` is a
+    ``SafetyResult`` for a line the arm cannot make at all (out of reach, a singularity)."""
     ways = list(waypoints)
     start = tuple(float(v) for v in start_q_deg)
     start_label = "home" if all(v == 0.0 for v in start) else "start"
@@ -1043,15 +1056,49 @@ def check_program(
                 limit=pose.limit,
                 reason=pose.reason,
             )
+        elif getattr(w, "refused", None) is not None:
+            seg = w.refused
         else:
-            seg = check_segment(profile, prev_q, prev_g, q, g)
+            via = list(getattr(w, "via", ()))
+            seg = check_pieces(profile, [(prev_q, prev_g), *via, (q, g)])
         segments.append(seg)
-        speed = getattr(w, "speed", None)
-        speed = profile.speed.default if speed is None else int(speed)
-        seconds.append(_move_seconds(profile, prev_q, prev_g, q, g, speed))
+        if getattr(w, "seconds", None) is not None:
+            seconds.append(float(w.seconds))
+        else:
+            speed = getattr(w, "speed", None)
+            speed = profile.speed.default if speed is None else int(speed)
+            seconds.append(_move_seconds(profile, prev_q, prev_g, q, g, speed))
         prev_q, prev_g, prev_ok, prev_pose = q, g, pose.kind != "limit", pose
         prev_label = f"waypoint {label.split(' ')[0]}"
     return ProgramReport(results, segments, labels, start_label, seconds)
+
+
+def check_pieces(
+    profile: ArmProfile, points: Sequence[tuple[Sequence[float], float]]
+) -> SafetyResult:
+    """Check the joint moves between consecutive ``points`` ((joints deg, grip mm) each): the
+    pieces of a line move. The verdict is the first unsafe piece's (its ``fraction`` along
+    the whole line, its message saying which piece), or the closest approach of all."""
+    n = len(points) - 1
+    if n == 1:
+        (q0, g0), (q1, g1) = points
+        return check_segment(profile, q0, g0, q1, g1)
+    best: SafetyResult | None = None
+    samples = 0
+    for k in range(n):
+        (q0, g0), (q1, g1) = points[k], points[k + 1]
+        r = check_segment(profile, q0, g0, q1, g1)
+        samples += r.samples
+        frac = (k + (r.fraction if r.fraction is not None else 0.0)) / n
+        if not r:
+            return replace(
+                r, message=f"piece {k + 1} of {n} of the line: {r.message}", fraction=frac
+            )
+        if best is None or (r.clearance_mm or 0.0) < (best.clearance_mm or 0.0):
+            best = replace(r, fraction=frac)
+    assert best is not None
+    text = best.message.removeprefix("safe: ")
+    return replace(best, message=f"safe: {text} (a line in {n} pieces)", samples=samples)
 
 
 def _move_seconds(profile: ArmProfile, q0, g0: float, q1, g1: float, speed: int) -> float:

@@ -129,6 +129,12 @@ def _refuse_note(exc: BaseException, what: str) -> None:
     exc.move = what  # type: ignore[attr-defined]
 
 
+def _move_name(waypoint: WaypointLike, i: int) -> str:
+    """How a refusal or a stop names a move: a line's piece says so (its ``label``)."""
+    label = getattr(waypoint, "label", None)
+    return f"the move to {label}" if label else f"the move to waypoint {i}"
+
+
 class ArmOperations:
     """Operations on one arm over one ``Link``. Thread-safe: one operation at a time."""
 
@@ -332,7 +338,7 @@ class ArmOperations:
         targets += [self._target(w.q_deg, w.grip_mm, f"waypoint {i}") for i, w in enumerate(wps, 1)]
         speeds = [self.resolve_speed(speed)]
         speeds += [self.resolve_speed(w.speed if w.speed is not None else speed) for w in wps]
-        names = ["the move home"] + [f"the move to waypoint {i}" for i in range(1, len(wps) + 1)]
+        names = ["the move home"] + [_move_name(w, i) for i, w in enumerate(wps, 1)]
         total = len(targets)
         sr = (self.profile.speed.min, self.profile.speed.max)
         with self._lock:

@@ -22,7 +22,7 @@ class Playback:
 
     def __init__(self, timeline: Timeline, start: int = 0, rate: float = 1.0):
         self.timeline = timeline
-        n = len(timeline.moves)
+        n = len(timeline.waypoint_times)  # a line's pieces are one waypoint
         self.start = max(0, min(start, n - 1))
         # from the start of the run, or standing at the selected waypoint
         self.t0 = 0.0 if self.start == 0 else timeline.waypoint_times[self.start]

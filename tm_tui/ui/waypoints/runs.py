@@ -10,7 +10,6 @@ controller's cancel event, which ends an online run before its next move.
 
 from __future__ import annotations
 
-from dataclasses import replace
 from typing import TYPE_CHECKING, Any
 
 from rich.text import Text
@@ -21,7 +20,6 @@ from tm_tui.workbench.session import PICK_PORT
 if TYPE_CHECKING:
     from textual.app import App
 
-    from tm_tui.core.program import Waypoint
     from tm_tui.core.safety import ProgramReport, SafetyResult
     from tm_tui.ui.waypoints.grid import WaypointGrid
     from tm_tui.workbench.session import Session
@@ -44,7 +42,7 @@ class ArmRuns:
     loop: SafetyResult | None  # the move from the last waypoint back home
     job: str | None  # "run", "download" or "stored" while the arm works (JOB_WORDS)
     job_row: int | None  # the row the arm is at or moving to
-    _run_rows: list[Waypoint]  # an online run's rows, speeds resolved (set as the run starts)
+    _run_rows: list  # an online run's executed steps, speeds resolved (set as the run starts)
 
     if TYPE_CHECKING:
 
@@ -83,8 +81,10 @@ class ArmRuns:
         return False
 
     def _rows(self):
-        program = self.session.program
-        return [replace(wp, speed=program.speed_of(i)) for i, wp in enumerate(program.waypoints)]
+        """The joint moves the arm makes, speeds resolved: a line move is one per piece."""
+        from tm_tui.core.line_move import executed_steps
+
+        return executed_steps(self.session.profile, self.session.program)
 
     def action_run_online(self) -> None:
         """Implement the entire sequence: home first, then each waypoint (Esc stops)."""
@@ -98,9 +98,10 @@ class ArmRuns:
         if self._controller("run the program") is None:
             return
         n = len(self.session.program.waypoints)
+        moves = len(self._rows())  # a line move is one move per piece
         secs = program_seconds(self.session.profile, self.session.program) or 0.0
         body = Text.assemble(
-            f"The arm goes home, then to waypoints 2..{n} in turn: {n} moves, about "
+            f"The arm goes home, then to waypoints 2..{n} in turn: {moves} moves, about "
             f"{format_seconds(secs)}. Every move is checked again from where the arm stands before "
             "anything is sent.\n",
             ("Esc stops after the move under way", "bold"),
@@ -132,9 +133,9 @@ class ArmRuns:
         rows = self._run_rows
         reached = rows[min(done, len(rows)) - 1]
         self.session.set_actual(reached.q_deg, reached.grip_mm)  # the ghost follows the arm
-        self.job_row = min(done, len(rows) - 1)
-        nxt = f"moving to waypoint {done + 1}" if done < total else "done"
-        self._progress(done / total, f"{done} of {total} moves, at waypoint {done}; {nxt}")
+        self.job_row = rows[min(done, len(rows) - 1)].index
+        nxt = f"moving to {rows[done].label}" if done < total else "done"
+        self._progress(done / total, f"{done} of {total} moves, at {reached.label}; {nxt}")
         self._sync()
 
     def _run_done(self, outcome) -> None:
@@ -148,19 +149,20 @@ class ArmRuns:
             self.say(f"the run stopped: {why}", "error")
             return
         if outcome.cancelled:
-            at = max(outcome.moves_done, 1)
+            at = self._run_rows[max(outcome.moves_done, 1) - 1].label
             self.say(
                 f"STOPPED after {outcome.moves_done} of {outcome.moves_total} moves; "
-                f"nothing further was sent. The arm stands at waypoint {at}.",
+                f"nothing further was sent. The arm stands at {at}.",
                 "error",
             )
             return
-        self.say(f"done: {outcome.moves_total} moves; the arm is at waypoint {outcome.moves_total}")
+        at = self._run_rows[-1].number
+        self.say(f"done: {outcome.moves_total} moves; the arm is at waypoint {at}")
 
     def action_save_to_arm(self) -> None:
         """Save to TeachMover: check, refuse a program too long for the memory, download with
         @QWRITE, read back with @QDUMP, report."""
-        from tm_tui.core.program import ProgramTooLongError, check_fits_memory
+        from tm_tui.core.program import ProgramTooLongError, check_fits_memory, stored_step_count
         from tm_tui.ui.widgets.dialogs import Choice, ConfirmScreen
 
         s = self.session
@@ -174,7 +176,7 @@ class ArmRuns:
         ctl = self._controller("download the program")
         if ctl is None:
             return
-        n, cap = len(s.program.waypoints), s.profile.program_steps
+        n, cap = stored_step_count(s.profile, s.program), s.profile.program_steps
         body = Text.assemble(
             "First press ",
             ("MODE+CLEAR", "bold"),
@@ -208,7 +210,7 @@ class ArmRuns:
 
         def progress(done: int, total: int) -> None:
             if self.job == "download":
-                self.job_row = min(done, total - 1)
+                self.job_row = rows[min(done, total - 1)].index
                 self._progress(
                     done / (total + 1),
                     f"wrote step {done} of {total}" + ("; reading back" if done == total else ""),
