@@ -237,3 +237,20 @@ def test_the_editor_accepts_a_line_and_refuses_one_to_home():
     with pytest.raises(Exception, match="home"):
         ed.set(0, Waypoint(Waypoint.home().q_deg, 0.0, None, "home", "line"))
     assert math.isfinite(program_seconds(PROFILE, ed.program))
+
+
+def test_the_profiles_tolerance_sets_the_cut_and_a_bad_one_names_its_key():
+    from tm_tui.core.arm import builtin_profile_text, profile_from_dict
+    from tm_tui.core.errors import ProfileError
+    from tm_tui.core.tomlio import parse_toml
+
+    def profile(tol: str):
+        text = builtin_profile_text().replace("tolerance_mm = 1.0", f"tolerance_mm = {tol}")
+        return profile_from_dict(parse_toml(text, "p.toml", ProfileError), text, "p.toml")
+
+    fine = profile("0.3")
+    assert fine.lines.tolerance_mm == 0.3
+    b = Waypoint(B.q_deg, 0.0, move="line")
+    assert plan_line(fine, A, b, 3).pieces > plan_line(PROFILE, A, b, 3).pieces
+    with pytest.raises(ProfileError, match="lines.tolerance_mm.*at least 0.05"):
+        profile("0.0")

@@ -242,6 +242,21 @@ def waypoint_at_pose(
     return replace(waypoint, q_deg=sols[0].q_deg)
 
 
+def offset_waypoint(
+    waypoint: Waypoint, arm, distance_mm: float, *, straight_up: bool = False
+) -> Waypoint:
+    """A joint-move waypoint ``distance_mm`` back along the tool axis from ``waypoint`` (the
+    hand's pitch and roll kept), or straight up: the approach and depart points. Raises
+    ``UnreachableError`` when the arm cannot get there."""
+    if not math.isfinite(distance_mm) or not 0 < distance_mm <= 1000:
+        raise ProgramEditError(f"a distance of 0..1000 mm, not {distance_mm:g}")
+    T = arm.fkine(waypoint.q_rad)
+    tool = (0.0, 0.0, -1.0) if straight_up else tuple(float(v) for v in T[:3, 2])
+    x, y, z = (float(T[i, 3]) - distance_mm * tool[i] for i in range(3))
+    moved = waypoint_at_pose(waypoint, arm, x=x, y=y, z=z)
+    return replace(moved, move=JOINT_MOVE, speed=None, tip_speed=None, note="")
+
+
 # --- validation --------------------------------------------------------------------------------
 
 
@@ -859,6 +874,63 @@ class ProgramEditor(Undoable):
             index, replace(wp, speed=speed), f"set waypoint {index + 1} speed to {text}"
         )
 
+    def set_move(self, index: int, move: str) -> Change | None:
+        """How the arm gets to row ``index``: "joint" or "line" (a line has no speed setting,
+        a joint move no tip speed: the other one is dropped)."""
+        wp = self._row(index)
+        if move not in MOVE_TYPES:
+            raise ProgramEditError(f'a move is "joint" or "line", not {move!r}')
+        line = move == LINE_MOVE
+        new = replace(
+            wp,
+            move=move,
+            speed=None if line else wp.speed,
+            tip_speed=wp.tip_speed if line else None,
+        )
+        return self.set(index, new, f"waypoint {index + 1}: a {move} move")
+
+    def set_tip_speed(self, index: int, mm_s: float | None) -> Change | None:
+        """The tip speed (mm/s) of the line move to row ``index``; None: the profile's."""
+        wp = self._row(index, home_ok=False)
+        if not wp.is_line:
+            raise ProgramEditError(
+                f"waypoint {index + 1} is a joint move: its speed is a setting; make it a line "
+                "move first for a tip speed"
+            )
+        text = "the default" if mm_s is None else f"{_clean(mm_s):g} mm/s"
+        return self.set(
+            index, replace(wp, tip_speed=mm_s), f"set waypoint {index + 1} tip speed to {text}"
+        )
+
+    def approach(
+        self, index: int, arm, distance_mm: float, *, straight_up: bool = False
+    ) -> Change | None:
+        """TeachVAL's APPROS: insert before row ``index`` a waypoint ``distance_mm`` back along
+        the tool axis (or straight up) from it, and make the move from there a line, so the
+        hand comes straight in. Raises ``UnreachableError`` when the arm cannot get there."""
+        wp = self._row(index, home_ok=False)
+        above = offset_waypoint(wp, arm, distance_mm, straight_up=straight_up)
+        rows = list(self.program.waypoints)
+        rows[index] = replace(wp, move=LINE_MOVE, speed=None)
+        way = "straight up" if straight_up else "along the tool axis"
+        rows.insert(index, replace(above, note=f"approach: {_clean(distance_mm):g} mm {way}"))
+        label = f"approach waypoint {index + 1} from {_clean(distance_mm):g} mm {way}"
+        return self.apply(self._with(rows), label, index, index)
+
+    def depart(
+        self, index: int, arm, distance_mm: float, *, straight_up: bool = False
+    ) -> Change | None:
+        """TeachVAL's DEPARTS: insert after row ``index`` a waypoint ``distance_mm`` back along
+        the tool axis (or straight up), reached by a line: the hand leaves straight out."""
+        wp = self._row(index, home_ok=False)
+        above = offset_waypoint(wp, arm, distance_mm, straight_up=straight_up)
+        rows = list(self.program.waypoints)
+        way = "straight up" if straight_up else "along the tool axis"
+        note = f"depart: {_clean(distance_mm):g} mm {way}"
+        rows.insert(index + 1, replace(above, move=LINE_MOVE, note=note))
+        label = f"depart from waypoint {index + 1} by {_clean(distance_mm):g} mm {way}"
+        return self.apply(self._with(rows), label, index + 1, index)
+
     def set_note(self, index: int, note: str) -> Change | None:
         wp = self._row(index)
         return self.set(index, replace(wp, note=note), f"set waypoint {index + 1} note")
@@ -884,6 +956,10 @@ class ProgramEditor(Undoable):
             return self.set_speed(index, None if value is None else int(value))
         if column == "note":
             return self.set_note(index, str(value))
+        if column == "move":
+            return self.set_move(index, str(value))
+        if column == "tip_speed":
+            return self.set_tip_speed(index, None if value is None else float(value))
         cart = {"x": "x", "y": "y", "z": "z", "ground_pitch": "pitch_deg", "tip_roll": "roll_deg"}
         if column in cart:
             if arm is None:

@@ -316,6 +316,12 @@ class TmTuiApp(KeysInOrder, App[int]):
         if cancel is not None:
             cancel()
 
+    def action_tip_path(self) -> None:
+        self.session.cycle_tip_path()
+
+    def action_tip_compare(self) -> None:
+        self.session.toggle_tip_compare()
+
     def action_messages(self) -> None:
         from tm_tui.ui.widgets.message_history import MessageHistoryScreen
 

@@ -15,6 +15,8 @@ APP_BINDINGS = [
     Binding("f3", "show_tab('dh')", "D-H Assist tab", show=False, id="app.tab-dh", tooltip="show the D-H Assist pane"),
     Binding("f4", "show_tab('waypoints')", "Waypoints tab", show=False, id="app.tab-waypoints", tooltip="show the Waypoints pane"),
     Binding("f5", "show_tab('serial')", "Serial tab", show=False, id="app.tab-serial", tooltip="show the Serial pane"),
+    Binding("T", "tip_path", "tip path", show=False, id="app.tip-path", tooltip="every view shows the tip's path: off, the move to the selected waypoint, every move of the program (each piece's ends marked)"),
+    Binding("C", "tip_compare", "joint vs line", show=False, id="app.tip-compare", tooltip="every view shows the joint-move curve and the straight line into the selected waypoint together"),
     Binding("q", "quit", "quit", show=False, id="app.quit", tooltip="quit (the arm stays where it is)"),
 ]
 # fmt: on

@@ -202,6 +202,11 @@ class Session:
         self._step_index = 0
         self._live_link = False
         self._triads = False
+        # the tip's path in the views (ui/widgets/tip_path.py): off, move or program; the
+        # joint curve and the line side by side; the Waypoints grid's selected row
+        self.tip_path = "off"
+        self.tip_compare = False
+        self.path_row = 0
         self._connection = Connection()
         self._actual: tuple[tuple[float, ...], float] | None = None  # (q_deg, grip_mm)
         self._program: ProgramEditor | None = None  # made on first use (waypoints section)
@@ -564,6 +569,38 @@ class Session:
         self._triads = not self._triads
         self._changed(SETTINGS)
         return self._triads
+
+    def cycle_tip_path(self) -> str:
+        """The tip's path in every view: off -> the selected move -> the whole program."""
+        modes = ("off", "move", "program")
+        self.tip_path = modes[(modes.index(self.tip_path) + 1) % len(modes)]
+        words = {
+            "off": "off",
+            "move": "the move to the selected waypoint",
+            "program": "every move of the program",
+        }
+        self.say(f"tip path: {words[self.tip_path]}")
+        self._changed(SETTINGS)
+        return self.tip_path
+
+    def toggle_tip_compare(self) -> bool:
+        """Show the joint-move curve and the straight line of the selected move together."""
+        self.tip_compare = not self.tip_compare
+        self.say(
+            "comparing the joint curve (magenta) with the straight line (green) into the "
+            "selected waypoint"
+            if self.tip_compare
+            else "comparison off"
+        )
+        self._changed(SETTINGS)
+        return self.tip_compare
+
+    def select_path_row(self, row: int) -> None:
+        """The Waypoints grid's selected row: the move whose tip path the views show."""
+        if row != self.path_row:
+            self.path_row = row
+            if self.tip_path == "move" or self.tip_compare:  # redraw only when it shows
+                self._changed(SETTINGS)
 
     # --- the program (waypoints) ---------------------------------------------------------------
     #

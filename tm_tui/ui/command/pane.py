@@ -26,7 +26,7 @@ from tm_tui.ui.command.panels import (
     TargetLine,
     TargetPrompt,
 )
-from tm_tui.ui.widgets import arm_scene
+from tm_tui.ui.widgets import arm_scene, tip_path
 from tm_tui.ui.widgets.session_signal import on_session_change
 from tm_tui.ui.widgets.views import ProjectedView, Projection
 from tm_tui.workbench.session import AXES, AXIS_UNITS, GRIP, Session
@@ -114,7 +114,9 @@ class CommandPane(Widget, can_focus=True):
         if s.ghost_differs and s.actual is not None:
             q_deg, grip = s.actual
             ghost = (tuple(math.radians(v) for v in q_deg), grip)
-        key = (s.q, s.grip_mm, t.xyz, t.status, ghost, s.triads, self.iso)
+        path = tip_path.mode_of(s)
+        key = (s.q, s.grip_mm, t.xyz, t.status, ghost, s.triads, self.iso, path)
+        key += (s.program,) if path.shown else ()
         if key != self._scene_key:
             self._scene_key = key
             scene = arm_scene.build_arm_scene(
@@ -127,6 +129,7 @@ class CommandPane(Widget, can_focus=True):
                 triads=s.triads,
                 iso_azimuth_deg=self.iso.azimuth,
             )
+            scene = tip_path.with_tip_path(scene, s.profile, s.program, path)
             self.views["lateral"].projection = Projection("lateral", heading=s.q[0])
             self.views["iso"].projection = self.iso
             for view in self.views.values():

@@ -68,9 +68,14 @@ COLUMNS = (
     GridColumn("z", "z", "tip", "mm", 6, "tip z (height above the table)"),
     GridColumn("ground_pitch", "P.gnd", "tip", "deg", 6, "pitch to ground (0 level, up +)"),
     GridColumn("tip_roll", "R.tip", "tip", "deg", 6, "tip roll"),
+    GridColumn("move", "move", "wide", "", 5, "move here: joint or line"),
     GridColumn("note", "note", "wide", "", 24, "note"),
 )
-BY_KEY = {c.key: c for c in COLUMNS}
+# a line move's speed cell edits its tip speed: the same cell, another value
+TIP_SPEED_COLUMN = GridColumn(
+    "tip_speed", "speed", "hidden", "mm/s", 5, "tip speed of the line move here (empty: default)"
+)
+BY_KEY = {c.key: c for c in (*COLUMNS, TIP_SPEED_COLUMN)}
 NOTE_SHOWN = 24  # characters of a note in its cell (the detail line shows all of it)
 
 
@@ -126,10 +131,13 @@ def row_cells(
     for name, value in zip(("trunk", "shoulder", "elbow", "pitch", "roll"), wp.q_deg, strict=True):
         cells[name] = Text(_fmt(value, 2), justify="right")
     cells["grip"] = Text(_fmt(wp.grip_mm, 1), justify="right")
-    if wp.speed is None:  # the program's default: dim, so an own speed stands out
+    if wp.is_line:  # a line's speed is its tip speed (in every layout: it shows the move type)
+        cells["speed"] = Text(tip_speed_text(wp.tip_speed), style="cyan", justify="right")
+    elif wp.speed is None:  # the program's default: dim, so an own speed stands out
         cells["speed"] = Text(str(program.default_speed), style="dim", justify="right")
     else:
         cells["speed"] = Text(str(wp.speed), justify="right")
+    cells["move"] = Text(wp.move, style="bold cyan" if wp.is_line else "dim")
     for name, value in zip(("x", "y", "z", "ground_pitch", "tip_roll"), pose, strict=True):
         cells[name] = Text(_fmt(value, 1), justify="right")
     kind = status.kind if status is not None else "..."
@@ -137,6 +145,13 @@ def row_cells(
     note = wp.note if len(wp.note) <= NOTE_SHOWN else wp.note[: NOTE_SHOWN - 1] + "…"
     cells["note"] = Text(note, style="italic")
     return cells
+
+
+def tip_speed_text(mm_s: float | None) -> str:
+    """A line move's speed cell: its tip speed per second ("25/s"), "line" for the default."""
+    if mm_s is None:
+        return "line"
+    return f"{mm_s:.0f}/s" if mm_s >= 10 else f"{mm_s:.1f}/s"
 
 
 def _same(a: Text | None, b: Text) -> bool:

@@ -44,7 +44,7 @@ from tm_tui.ui.waypoints.grid import (
 )
 from tm_tui.ui.waypoints.runs import JOB_WORDS, ArmRuns
 from tm_tui.ui.widgets.session_signal import on_session_change
-from tm_tui.workbench.session import ACTUAL, MESSAGE, POSE, STOP, WAYPOINTS, Session
+from tm_tui.workbench.session import ACTUAL, MESSAGE, POSE, SETTINGS, STOP, WAYPOINTS, Session
 
 PATH_STYLE = "yellow"
 
@@ -77,6 +77,7 @@ class WaypointsPane(ProgramFiles, ArmRuns, ProgramAnimation, Widget):
         self._tips = None  # (program, tip points) for the path in the 3D view
         self.narrow_mode = "joints"
         self.lower_shown = True
+        self.chart_tip = False  # the chart shows the joints by waypoint, or the tip over time
         self.recovery_checked = False
         self._rate = 1.0  # the animation speed, kept from one animation to the next
 
@@ -138,7 +139,7 @@ class WaypointsPane(ProgramFiles, ArmRuns, ProgramAnimation, Widget):
             self._stopped()
         if WAYPOINTS in topics:
             self._sync()
-        if topics & {POSE, ACTUAL}:
+        if topics & {POSE, ACTUAL, SETTINGS}:  # settings: the tip path shown or not
             self._update_view()
         if MESSAGE in topics:
             self._show_message()
@@ -298,19 +299,21 @@ class WaypointsPane(ProgramFiles, ArmRuns, ProgramAnimation, Widget):
             return
         from tm_tui.ui.waypoints.chart import JointChart
 
-        self.query_one("#wp-chart", JointChart).show(self.session.program, self.row)
+        tip = self.session.profile if self.chart_tip else None  # P: the tip over time
+        self.query_one("#wp-chart", JointChart).show(self.session.program, self.row, profile=tip)
         self._update_view()
 
     def _update_view(self) -> None:
         if not self.lower_shown or self.session is None:
             return
-        from tm_tui.ui.widgets import arm_scene
+        from tm_tui.ui.widgets import arm_scene, tip_path
         from tm_tui.ui.widgets.views import Marker, Polyline, ProjectedView, Scene
 
         s = self.session
         program = s.program
         row = min(self.row, len(program.waypoints) - 1)
-        key = (s.q, s.grip_mm, program, row)
+        path = tip_path.mode_of(s)
+        key = (s.q, s.grip_mm, program, row, path)
         if key == self._scene_key:
             return
         self._scene_key = key
@@ -327,12 +330,14 @@ class WaypointsPane(ProgramFiles, ArmRuns, ProgramAnimation, Widget):
                 items.append(Marker(p, "o", 3.0, arm_scene.TARGET_STYLES.get(kind), 8))
             else:
                 items.append(Marker(p, "dot", 1.0, PATH_STYLE, 3))
+        items += tip_path.tip_path_items(s.profile, program, path)
         self.query_one("#wp-view", ProjectedView).set_scene(Scene.of(items))
 
     # --- the grid's events --------------------------------------------------------------------
 
     def on_data_table_cell_highlighted(self, event: DataTable.CellHighlighted) -> None:
         self._update_detail()
+        self.session.select_path_row(self.row)  # the views' tip path follows the selection
         self._update_lower()
 
     def on_waypoint_grid_edit_requested(self, event: WaypointGrid.EditRequested) -> None:
@@ -348,6 +353,9 @@ class WaypointsPane(ProgramFiles, ArmRuns, ProgramAnimation, Widget):
         typed = self.grid.take_pending() if self.grid is not None else ""
         if self._busy("edit the program"):
             return
+        j_column = column  # where the cell is; a line's speed cell edits its tip speed
+        if column == "speed" and self.session.program.waypoints[row].is_line:
+            column = "tip_speed"
         if typed:
             ahead, enter, _ = typed.partition("\n")
             initial = (initial or "") + ahead
@@ -373,7 +381,7 @@ class WaypointsPane(ProgramFiles, ArmRuns, ProgramAnimation, Widget):
             return
         value = _cell_value(program, row, column, self._pose(program.waypoints[row]))
         assert self.grid is not None
-        j = [c.key for c in self.grid.columns_shown].index(column)
+        j = [c.key for c in self.grid.columns_shown].index(j_column)
         at = self.grid.cell_screen_region(row, j)
         grid_box = self.grid.region
         below = at.y + 1 if at.y + 1 < grid_box.bottom else at.y - 1
@@ -460,6 +468,55 @@ class WaypointsPane(ProgramFiles, ArmRuns, ProgramAnimation, Widget):
             )
             return
         self._edit(s.editor.set_position, self.row, tuple(s.q_deg), s.grip_mm)
+
+    def action_chart_tip(self) -> None:
+        """The chart: every joint by waypoint, or the tip's x, y, z over the run's time."""
+        self.chart_tip = not self.chart_tip
+        self.say("chart: the tip's x, y, z over time" if self.chart_tip else "chart: the joints")
+        self._update_lower()
+
+    def action_toggle_move(self) -> None:
+        """The selected waypoint's move: joint <-> line (straight from the previous one)."""
+        wp = self.session.program.waypoints[self.row]
+        self._edit(self.session.editor.set_move, self.row, "joint" if wp.is_line else "line")
+
+    def action_approach(self, depart: bool = False) -> None:
+        """APPROS / DEPARTS: ask how far, then insert the waypoint off the selected one."""
+        from tm_tui.ui.widgets.dialogs import AskScreen
+
+        s = self.session
+        what = "depart" if depart else "approach"
+        if self._busy(f"add an {what} point"):
+            return
+        if self.row == 0:
+            self.say(f"select a waypoint after home to {what}", "warning")
+            return
+        row = self.row
+        edit = s.editor.depart if depart else s.editor.approach
+
+        def check(text: str) -> str | None:
+            words = text.lower().split()
+            up = "up" in words
+            try:
+                mm = float(next(w for w in words if w != "up").removesuffix("mm"))
+            except (StopIteration, ValueError):
+                return f"a distance in mm (30), or with up (30 up) to go straight up; not {text!r}"
+            try:
+                change = edit(row, s.arm, mm, straight_up=up)
+            except TmTuiError as exc:
+                return str(exc)
+            if change is not None:
+                self._sync()
+                self._go_row(change.row)
+                self.say(change.label)
+            return None
+
+        hint = "mm back along the tool axis; add up (30 up) to go straight up. The move " + (
+            "out to it is a line" if depart else "from it to the waypoint is a line"
+        )
+        self.app.push_screen(
+            AskScreen(f"{what.capitalize()} waypoint {row + 1}", value="30", check=check, hint=hint)
+        )
 
     def action_go_to(self) -> None:
         s = self.session
@@ -571,6 +628,10 @@ def _cell_value(program, row: int, column: str, pose) -> str:
         return _num(wp.grip_mm)
     if column == "speed":
         return "" if wp.speed is None else str(wp.speed)
+    if column == "tip_speed":
+        return "" if wp.tip_speed is None else _num(wp.tip_speed)
+    if column == "move":
+        return wp.move
     return wp.note
 
 
@@ -584,6 +645,15 @@ def _parse(column: str, text: str):
     raw = text.strip()
     if column == "note":
         return text.strip()
+    if column == "move":
+        word = {"j": "joint", "l": "line"}.get(raw.lower(), raw.lower())
+        if word not in ("joint", "line"):
+            raise ValueError(f"a move is joint (j) or line (l), not {raw!r}")
+        return word
+    if column == "tip_speed" and raw.lower() in ("", "-", "default"):
+        return None
+    if column == "tip_speed":
+        raw = raw.removesuffix("/s").removesuffix("mm").strip()
     if column == "speed":
         if raw.lower() in ("", "-", "default"):
             return None
