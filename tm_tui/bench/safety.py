@@ -120,4 +120,31 @@ def run(quick: bool = False) -> list[Figure]:
             100,
         ),
     ]
+    figures.append(_line_figure(profile, timed))
     return figures
+
+
+def _line_figure(profile, timed) -> Figure:
+    """Cutting a long line move into pieces (core/line_move.py), not from its cache: what an
+    edit of a line's waypoint costs before the safety check sweeps the pieces."""
+    import math
+
+    from tm_tui.core.line_move import _plan
+    from tm_tui.core.program import Waypoint
+    from tm_tui.core.teachmover import TeachMover
+
+    arm = TeachMover(profile)
+
+    def at(x: float, y: float, z: float, move: str = "joint") -> Waypoint:
+        q = arm.ik(x, y, z, math.radians(-90), 0.0)[0].q_deg
+        return Waypoint(q, 0.0, None, "", move)
+
+    a, b = at(150, -100, 40), at(300, 100, 120, "line")
+    tol = profile.lines.tolerance_mm
+    plan = _plan.__wrapped__(profile, a, b, 3, tol)
+    return Figure(
+        f"line move cut ({plan.length_mm:.0f} mm, {plan.pieces} pieces, uncached)",
+        timed(lambda: _plan.__wrapped__(profile, a, b, 3, tol), 20) * 1e3,
+        "ms",
+        20,
+    )
