@@ -45,6 +45,15 @@ async def test_l_makes_the_selected_move_a_line_the_grid_shows_it_and_u_undoes_i
         assert not s.program.waypoints[2].is_line and cell(pane, 2, "move") == "joint"
 
 
+async def test_the_title_counts_a_lines_pieces_in_the_memory_it_needs():
+    app = TmTuiApp(connect=False)
+    async with app.run_test(size=(120, 40)) as pilot:
+        pane = await open_pane(pilot, app, SQUARE)
+        await pilot.pause()
+        title = pane.query_one("#wp-title").render().plain
+        assert "14 waypoints" in title and "memory 24/53" in title
+
+
 async def test_typing_on_a_lines_speed_cell_sets_its_tip_speed_in_mm_per_s():
     app = TmTuiApp(connect=False)
     async with app.run_test(size=(160, 40)) as pilot:
@@ -158,3 +167,37 @@ async def test_the_chart_plots_the_tip_over_time_on_p():
         ts, xyz, arrivals = chart.tip
         assert len(arrivals) == len(app.session.program.waypoints)
         assert ts[-1] == arrivals[-1]
+
+
+async def test_a_run_on_the_virtual_arm_streams_every_piece_and_the_row_follows_the_waypoint():
+    from tests.ui.serial_helpers import arm_connected, until
+    from tm_tui.core.plan import plan_moves
+    from tm_tui.ui.widgets.dialogs import ConfirmScreen
+
+    app = TmTuiApp(speedup=400.0)
+    async with app.run_test(size=(120, 40)) as pilot:
+        assert await arm_connected(app)
+        pane = await open_pane(pilot, app, SQUARE)
+        rows = []
+        real = pane._run_progress
+
+        def spy(done, total):
+            real(done, total)
+            rows.append(pane.job_row)
+
+        pane._run_progress = spy
+        await pilot.press("I")
+        assert isinstance(app.screen, ConfirmScreen)
+        server = app.controller.server
+        since = len(server.history)
+        await pilot.press("enter")
+        assert await until(lambda: pane.job is None and rows, timeout=30)
+        program = app.session.program
+        counts = piece_counts(app.session.profile, program)
+        sent = [h for h in server.history[since:] if h.startswith(b"@STEP")]
+        assert len(sent) == sum(counts) == 24
+        assert server.arm.counters == plan_moves(app.session.profile, program)[-1].target
+        # the highlighted row is the waypoint being moved to, through all of a line's pieces
+        heading = [i for i, c in enumerate(counts) for _ in range(c)][1:] + [len(counts) - 1]
+        assert rows == heading
+        assert "done: 24 moves; the arm is at waypoint 14" in app.session.message.text

@@ -28,7 +28,7 @@ from textual.widgets import DataTable, Static
 
 from tm_tui.core.errors import TmTuiError
 from tm_tui.core.plan import format_seconds, program_seconds
-from tm_tui.core.program import Waypoint, pose_of
+from tm_tui.core.program import Waypoint, pose_of, stored_step_count
 from tm_tui.ui.waypoints.animation import ProgramAnimation
 from tm_tui.ui.waypoints.bindings import WAYPOINTS_BINDINGS
 from tm_tui.ui.waypoints.files import ProgramFiles
@@ -239,7 +239,8 @@ class WaypointsPane(ProgramFiles, ArmRuns, ProgramAnimation, Widget):
         secs = program_seconds(self.session.profile, self.session.program)
         run = f"{format_seconds(secs)}, " if secs is not None else ""
         facts.append(f"{n} waypoint{'s' * (n != 1)}, {run}")
-        facts.append(f"memory {n}/{cap}", "bold red" if n > cap else "")
+        stored = stored_step_count(s.profile, program)  # a line move's pieces are steps too
+        facts.append(f"memory {stored}/{cap}", "bold red" if stored > cap else "")
         # "*unsaved" and the figures stay whole; the program's name and file give way
         room = (self.size.width or 80) - 2 - facts.cell_len
         if text.cell_len > room:
