@@ -91,3 +91,13 @@ def test_send_offline_refuses_a_program_whose_pieces_overflow_memory(arm, tmp_pa
     path = write(tmp_path, *([a, b, back] * 10))
     proc = tm("send", path, "--port", arm.port, "--offline", ok=(1,))
     assert "stored steps for 31 waypoints" in proc.stderr and arm.history == []
+
+
+def test_compile_csv_has_the_move_type_and_a_lines_tip_speed():
+    import csv
+    import io
+
+    rows = list(csv.DictReader(io.StringIO(tm("compile", SQUARE, "--csv").stdout)))
+    assert [r["move"] for r in rows[1:4]] == ["joint", "line", "line"]
+    assert rows[2]["tip_speed_mm_s"] == "25" and rows[2]["speed"] == ""
+    assert rows[1]["tip_speed_mm_s"] == "" and rows[1]["speed"] == "190"

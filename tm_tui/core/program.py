@@ -594,6 +594,8 @@ CSV_COLUMNS = (
     *JOINT_KEYS,
     "grip_mm",
     "speed",
+    "move",
+    "tip_speed_mm_s",
     "x_mm",
     "y_mm",
     "z_mm",
@@ -605,7 +607,8 @@ CSV_COLUMNS = (
 
 
 def program_csv(program: Program, arm, statuses: Sequence[str] | None = None) -> str:
-    """The grid as CSV: joints, grip, speed (default filled in), the derived pose, status, note.
+    """The grid as CSV: joints, grip, speed (default filled in; empty for a line move), the
+    move type and a line's tip speed (the profile's filled in), the derived pose, status, note.
 
     ``arm`` is a ``TeachMover``; ``statuses`` one text per waypoint (e.g. from the safety
     check), empty when not given.
@@ -623,13 +626,20 @@ def program_csv(program: Program, arm, statuses: Sequence[str] | None = None) ->
                 i + 1,
                 *(f"{v:.3f}" for v in wp.q_deg),
                 f"{wp.grip_mm:.3f}",
-                program.speed_of(i),
+                "" if wp.is_line else program.speed_of(i),
+                wp.move,
+                _tip_speed(wp, arm) if wp.is_line else "",
                 *(f"{v + 0.0:.3f}" for v in pose),
                 statuses[i] if statuses is not None else "",
                 wp.note,
             ]
         )
     return buf.getvalue()
+
+
+def _tip_speed(wp: Waypoint, arm) -> str:
+    v = wp.tip_speed if wp.tip_speed is not None else arm.profile.lines.tip_speed_mm_s
+    return f"{v:g}"
 
 
 # --- editing with undo/redo --------------------------------------------------------------------
