@@ -34,6 +34,11 @@ def test_the_example_square_passes_check_and_says_how_each_line_is_cut():
     assert "ok: safe to run" in out
     assert "line move 3 -> 4: 100 mm at 25 mm/s in 3 pieces" in out
     assert "fits the arm's memory: 24 of 53 steps (14 waypoints" in out
+    import json
+
+    data = json.loads(tm("check", SQUARE, "--json").stdout)
+    assert data["stored_steps"] == 24 and data["waypoints"][3]["move"] == "line"
+    assert data["waypoints"][3]["stored_steps"] == 3
 
 
 def test_send_runs_the_lines_piece_by_piece_and_the_wire_path_keeps_to_them(arm):
