@@ -10,6 +10,10 @@ It is tolerant of what existing client programs send (comma-space, a trailing co
 the CR, extra spaces, ``, 0`` after a command without arguments) and strict in what it answers:
 CR-only lines, numbers separated by a comma without a space. A line it cannot parse gets
 status ``2`` and nothing moves (TEACHMOVER.md, decisions).
+
+Its teach pendant (``arm.pendant``, ``pendant.py``) shares the motors with the serial side: one
+move at a time, whoever started it. A host command that would move the arm, change its counters
+or its memory while the pendant moves it answers ``2`` and changes nothing; STOP is always heard.
 """
 
 from __future__ import annotations
@@ -21,6 +25,7 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
 from tm_tui.core.arm import ArmProfile, default_profile
+from tm_tui.emulator.pendant import Pendant
 from tm_tui.protocol.commands import (
     INT16_MAX,
     INT16_MIN,
@@ -34,6 +39,8 @@ OK, STOPPED, ERROR = b"1\r", b"0\r", b"2\r"
 CLOSE_NOTHING, CLOSE_STOPPED = b"0\r", b"2\r"
 _WORD = re.compile(r"([A-Z]+)(.*)", re.S)
 _INT = re.compile(r"-?[0-9]+")
+# commands that move the motors or change the counters or memory: one owner at a time
+_CLAIMS_MOTORS = frozenset({"STEP", "CLOSE", "RUN", "RESET", "QWRITE"})
 
 
 @dataclass(frozen=True)
@@ -107,7 +114,9 @@ class VirtualTeachMover:
         self._interrupt = threading.Event()
         self._stop_plan: _StopPlan | None = None
         self._aborted = False
+        self._motors = threading.Lock()  # held by whoever moves the arm: host or pendant
         self.moves = 0  # moves started since power-on (for tests and the console)
+        self.pendant = Pendant(self)
 
     # --- what a test or the app may look at or change --------------------------------------
 
@@ -169,6 +178,21 @@ class VirtualTeachMover:
         """The pendant's STOP key: a move in progress stops where it is and answers ``0``."""
         self._interrupt.set()
 
+    def claim_motors(self) -> bool:
+        """Take the motors for a move (or a change of counters or memory); False if the host
+        or the pendant has them. ``release_motors`` gives them back (from any thread)."""
+        return not self._aborted and self._motors.acquire(blocking=False)
+
+    def release_motors(self) -> None:
+        self._motors.release()
+
+    def move_counters(
+        self, target: Sequence[int], speed: int, *, halt: threading.Event | None = None
+    ) -> bool:
+        """Move to absolute counters ``target`` (the caller holds the motors); False if
+        stopped part-way, or at once if ``halt`` is set (the pendant's STOP, between moves)."""
+        return self._move(target, speed, halt=halt)
+
     def stop_next_move_at(
         self,
         fraction: float,
@@ -203,7 +227,14 @@ class VirtualTeachMover:
         handler = getattr(self, f"_do_{word.lower()}", None) if word.isupper() else None
         if handler is None:
             return ERROR
-        return handler(rest)
+        if word not in _CLAIMS_MOTORS:
+            return handler(rest)
+        if not self.claim_motors():
+            return ERROR  # the pendant is moving the arm: nothing moves, nothing changes
+        try:
+            return handler(rest)
+        finally:
+            self.release_motors()
 
     def _no_args(self, rest: str) -> bool:
         return _ints(rest, allow_leading_comma=True) is not None
@@ -227,7 +258,8 @@ class VirtualTeachMover:
     def _do_read(self, rest: str) -> bytes:
         if not self._no_args(rest):
             return ERROR
-        values = (*self.counters, 256 * self.last_key + self.inputs)
+        # at this instant: the counters change while the pendant moves the arm
+        values = (*self.counters_now(), 256 * self.last_key + self.inputs)
         return OK + ",".join(str(v) for v in values).encode("ascii") + b"\r"
 
     def _do_close(self, rest: str) -> bytes:
@@ -307,7 +339,9 @@ class VirtualTeachMover:
 
     # --- motion ----------------------------------------------------------------------------
 
-    def _move(self, target: Sequence[int], speed: int) -> bool:
+    def _move(
+        self, target: Sequence[int], speed: int, *, halt: threading.Event | None = None
+    ) -> bool:
         """Move all motors to ``target`` together; False if stopped part-way."""
         target = tuple(int(t) for t in target)
         start = self.counters
@@ -315,6 +349,8 @@ class VirtualTeachMover:
         seconds = self.profile.speed.move_seconds(travel, speed) / self.speedup
         if not self._aborted:
             self._interrupt.clear()  # a STOP pressed while idle does not stop the next move
+        if halt is not None and halt.is_set():
+            return False  # STOP came between two of the pendant's moves (set before the clear)
         motion = Motion(start, target, time.monotonic(), seconds)
         with self._lock:
             self._motion = motion
