@@ -72,6 +72,7 @@ BAD = {
         ("--baud", "0"),
         ("--baud", "19200"),
         ("--link", ""),
+        ("--control", ""),
     ],
     "bench": [("--only", "nonsense")],
 }

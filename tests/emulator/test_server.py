@@ -163,6 +163,7 @@ def test_tm_tui_emulate_prints_the_device_first_and_stops_on_ctrl_c(tmp_path):
     link = tmp_path / "arm"
     proc = subprocess.Popen(
         [sys.executable, "-m", "tm_tui", "emulate", "--link", str(link), "--speedup", "100"],
+        stdin=subprocess.DEVNULL,  # not the terminal pytest runs in: no pendant keys from it
         stdout=subprocess.PIPE,
         stderr=subprocess.PIPE,
         text=True,

@@ -2,11 +2,18 @@
 
 The first line of stdout is the device path (or ``socket://`` URL) to open; any serial terminal
 or program can drive it, tm-tui included (``tm-tui --port PATH``). Ctrl-C stops it cleanly.
+
+Its teach pendant answers single keys typed in the terminal it runs in (listed when it starts;
+``emulator/pendant_keys.py``) and, with ``--control PATH``, one command a line on a Unix socket
+(``emulator/control.py``), for scripts.
 """
 
 from __future__ import annotations
 
 import argparse
+import contextlib
+import os
+import select
 import signal
 import sys
 import threading
@@ -68,12 +75,21 @@ def add_parser(sub) -> argparse.ArgumentParser:
         type=arguments.positive,
         help="an object of this width between the fingers (@CLOSE grips it)",
     )
+    p.add_argument(
+        "--control",
+        metavar="PATH",
+        type=arguments.file_name,
+        help="also take the pendant's keys as lines on a Unix socket PATH (clear, zero, run, "
+        "stop, jog J N, status), one reply line each",
+    )
     p.add_argument("--quiet", action="store_true", help="do not log commands to stderr")
     return p
 
 
 def run(args: argparse.Namespace) -> int:
     from tm_tui.emulator import start_virtual_arm
+    from tm_tui.emulator.control import ControlPathError, PendantControl
+    from tm_tui.emulator.pendant_keys import key_list
 
     profile = load_profile_arg(args)
     baud = line_baud(args, profile)
@@ -102,6 +118,17 @@ def run(args: argparse.Namespace) -> int:
     except OSError as exc:
         print(f"tm-tui: cannot start the virtual arm: {exc}", file=sys.stderr)
         return EXIT_FAILED
+    control = None
+    if args.control is not None:
+        try:
+            control = PendantControl(
+                args.control,
+                server.arm.pendant,
+                on_command=None if args.quiet else lambda c, r: log_event("note", _said(c, r)),
+            )
+        except ControlPathError as exc:
+            server.close()
+            return fail_usage(str(exc))
     print(server.port, flush=True)
     where = f" (also {args.link})" if args.link else ""
     print(
@@ -111,19 +138,67 @@ def run(args: argparse.Namespace) -> int:
         file=sys.stderr,
         flush=True,
     )
+    if control is not None:
+        print(f"pendant control socket: {control.path}", file=sys.stderr, flush=True)
     stop = threading.Event()
+    wake_r, wake_w = os.pipe()
+
+    def on_signal(*_: object) -> None:
+        stop.set()
+        with contextlib.suppress(OSError):
+            os.write(wake_w, b"x")
+
     previous = {}
     for name in ("SIGTERM", "SIGHUP"):
         sig = getattr(signal, name, None)
         if sig is not None:
-            previous[sig] = signal.signal(sig, lambda *_: stop.set())
+            previous[sig] = signal.signal(sig, on_signal)
     try:
-        stop.wait()  # blocks without polling; Ctrl-C interrupts it
+        _serve_keys(server.arm.pendant, stop, wake_r, key_list())
     except KeyboardInterrupt:
         pass
     finally:
+        if control is not None:
+            control.close()
         server.close()
         for sig, handler in previous.items():
             signal.signal(sig, handler)
+        for fd in (wake_r, wake_w):
+            os.close(fd)
     print("virtual arm stopped", file=sys.stderr)
     return EXIT_OK
+
+
+def _serve_keys(pendant, stop: threading.Event, wake: int, keys: str) -> None:
+    """Until ``stop`` (or Ctrl-C): the pendant's keys from this terminal, each outcome on
+    stderr. Blocks without polling; with no terminal to read, it only waits."""
+    from tm_tui.emulator.pendant_keys import PendantPad, terminal_keys
+
+    try:
+        fd = sys.stdin.fileno()
+    except (AttributeError, ValueError, OSError):  # stdin closed or not a file
+        fd = -1
+    with terminal_keys(fd) as reading:
+        if not reading:
+            note = "no pendant keys here (stdin is not this process's terminal): use --control"
+            print(note, file=sys.stderr, flush=True)
+            while not stop.is_set():
+                select.select([wake], [], [])
+            return
+        print(f"{keys}. Ctrl-C stops it.", file=sys.stderr, flush=True)
+        pad = PendantPad(pendant)
+        while not stop.is_set():
+            ready, _, _ = select.select([fd, wake], [], [])
+            if fd not in ready:
+                continue
+            data = os.read(fd, 64)
+            if not data:
+                return  # the terminal went away
+            for char in data.decode("latin-1"):
+                said = pad.press(char)
+                if said is not None:
+                    print(f"pendant: {said}", file=sys.stderr, flush=True)
+
+
+def _said(command: str, reply: str) -> bytes:
+    return f"control: {command} -> {reply}".encode()
