@@ -77,7 +77,10 @@ class ArmStatusError(TmTuiError):
             if status == 0:
                 message += " (stopped from the teach pendant)"
             elif status == 2:
-                message += " (it could not parse the command, or it was stopped)"
+                message += (
+                    " (it could not parse the command, it was stopped, or its teach pendant "
+                    "is moving the arm)"
+                )
         super().__init__(message)
 
 

@@ -330,12 +330,20 @@ class TmTuiApp(KeysInOrder, App[int]):
             return
         self.push_screen(HelpScreen(self.help_sections()))
 
+    def action_pendant(self) -> None:
+        from tm_tui.ui.widgets.pendant import open_pendant
+
+        open_pendant(self, self.session.say)
+
     def help_sections(self) -> list[tuple[str, list]]:
+        from tm_tui.ui.widgets.pendant_bindings import PENDANT_BINDINGS
+
         sections: list[tuple[str, list]] = [("Everywhere", [*self.BINDINGS, *_palette()])]
         for tab, title, _ in TABS:
             pane = self.tab_widget(tab)
             if pane is not None:
                 sections.append((f"{title} pane", list(type(pane).BINDINGS)))
+        sections.append(("Virtual pendant (F7)", PENDANT_BINDINGS))
         return sections
 
     def get_system_commands(self, screen: Screen) -> Iterable[SystemCommand]:

@@ -15,6 +15,7 @@ APP_BINDINGS = [
     Binding("f3", "show_tab('dh')", "D-H Assist tab", show=False, id="app.tab-dh", tooltip="show the D-H Assist pane"),
     Binding("f4", "show_tab('waypoints')", "Waypoints tab", show=False, id="app.tab-waypoints", tooltip="show the Waypoints pane"),
     Binding("f5", "show_tab('serial')", "Serial tab", show=False, id="app.tab-serial", tooltip="show the Serial pane"),
+    Binding("f7", "pendant", "pendant", id="app.pendant", tooltip="the virtual arm's teach pendant: MODE+CLEAR, MODE+ZERO, MODE+RUN, STOP and the jog keys (F7 again closes it)"),
     Binding("q", "quit", "quit", show=False, id="app.quit", tooltip="quit (the arm stays where it is)"),
 ]
 # fmt: on
