@@ -23,6 +23,7 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
+from tm_tui.core.errors import TmTuiError
 from tm_tui.workbench.events import (
     ArmEvent,
     ArmMoved,
@@ -154,13 +155,17 @@ class ArmController:
         speed: int | None = None,
         progress: Callable[[int, int], None] | None = None,
         done: Callable[[object], None] | None = None,
+        *,
+        home_first: bool = False,
     ) -> None:
         """Save to TeachMover: one @QWRITE per waypoint (the whole program checked first), then
         @QDUMP to read it back. ``progress(written, total)`` and ``done(DownloadReport or
-        exception)`` run on the UI thread. The arm does not move."""
+        exception)`` run on the UI thread. Writing does not move the arm; ``home_first``
+        brings it home first, as the report's program does, and reads the counters to
+        confirm it stands there before a step is written (``NotHomeError`` if not)."""
         wps = list(waypoints)
         self.lane.submit(
-            lambda: self._download_job(wps, speed, progress, done),
+            lambda: self._download_job(wps, speed, progress, done, home_first),
             motion=True,
             on_drop=self._dropped(done),
         )
@@ -469,7 +474,7 @@ class ArmController:
         if done is not None:
             self._post(JobFinished(done, result))
 
-    def _download_job(self, wps, speed, progress, done) -> None:
+    def _download_job(self, wps, speed, progress, done, home_first: bool = False) -> None:
         if self.ops is None:
             return
 
@@ -478,6 +483,8 @@ class ArmController:
                 self._post(Progress(progress, i, n))
 
         try:
+            self.ops.program_records(wps, speed)  # too long, unreachable: before anything moves
+            self._confirm_home(speed, move=home_first)
             report = self.ops.download(wps, speed, progress=step, verify=True)
         except Exception as exc:
             if _link_fault(exc):  # a refusal (too long, unsafe) leaves the link as it was
@@ -487,6 +494,40 @@ class ArmController:
             return
         if done is not None:
             self._post(JobFinished(done, report))
+
+    def _confirm_home(self, speed: int | None, *, move: bool) -> None:
+        """Save to TeachMover's first step: bring the arm home (``move``; the path checked
+        from where it stands) and read the counters to confirm it is there before a step is
+        written. Without ``move`` it only reads, and says so if the arm is elsewhere: MODE+RUN
+        then plays step 1 from there."""
+        from tm_tui.core.steps import steps_from_joints
+
+        ops = self.ops
+        home = steps_from_joints(self.profile, self.profile.home_deg, self.profile.grip.min_mm)
+        if move:
+            self._state(ArmState.MOVING)
+            try:
+                ops.move_steps(home, speed)  # reads, checks, one @STEP (a refusal sends none)
+                self.stats.moves += 1
+            finally:
+                self._state(ArmState.IDLE, "")
+        self.stats.reads += 1
+        pos = ops.read_position()
+        self._actual(pos)
+        if pos.steps == home:
+            return
+        from tm_tui.protocol.decode import describe_joints
+
+        where = describe_joints(self.profile, pos.steps)
+        if move:
+            raise NotHomeError(
+                f"the arm did not reach home: its counters read {_csv(pos.steps)} ({where}); "
+                "was it stopped from the pendant? Nothing was written"
+            )
+        self._say(
+            f"the arm stands away from home ({where}): MODE+RUN plays step 1 from there",
+            "warning",
+        )
 
     def _stored_job(self, done) -> None:
         if self.ops is None:
@@ -504,6 +545,14 @@ class ArmController:
         self._state(ArmState.IDLE, "")
         if done is not None:
             self._post(JobFinished(done, pos))
+
+
+class NotHomeError(TmTuiError):
+    """Save to TeachMover brought the arm home, but its counters say it is not there."""
+
+
+def _csv(values: Sequence[int]) -> str:
+    return ",".join(str(v) for v in values)
 
 
 def _link_fault(exc: BaseException) -> bool:

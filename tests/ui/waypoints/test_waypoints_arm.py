@@ -121,8 +121,9 @@ async def test_save_to_teachmover_verifies_the_memory_then_runs_it_stored():
         assert await until(lambda: pane.job is None)
         assert "does not hold what was written" in s.message.text
         assert "MODE+CLEAR" in s.message.text
-        # MODE+CLEAR on the (virtual) pendant, then download again
-        await pilot.press("w", "c")
+        # the virtual arm: tm-tui offers the MODE+CLEAR asked for, and downloads again
+        assert await until(lambda: isinstance(app.screen, ConfirmScreen))
+        await pilot.press("c")
         assert await until(lambda: pane.job is None)
         assert "stored and verified: 9 steps" in s.message.text
         assert ctl.server.arm.memory == plan_records(s, s.program)

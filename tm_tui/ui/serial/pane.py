@@ -49,6 +49,7 @@ from tm_tui.ui.serial.log import (
     to_ascii,
 )
 from tm_tui.ui.serial.view import ConsoleView
+from tm_tui.ui.widgets.pendant import virtual_pendant
 from tm_tui.ui.widgets.prompt import SteadyInput
 from tm_tui.ui.widgets.session_signal import on_session_change
 from tm_tui.workbench.session import CONNECTION, ArmState
@@ -498,6 +499,9 @@ class SerialPane(Vertical, can_focus=True):
         if not blocked.overridable:
             self.note("this cannot be overridden: a step counter would overflow", ERROR)
             return
+        if blocked.kind == "reset" and virtual_pendant(self.app) is not None:
+            # the hazard says "pose the arm there with the pendant first": this one is on screen
+            self.note("the virtual arm's pendant is F7: jog it home there, then z (MODE+ZERO)")
         details = []
         profile = self.session.profile
         if blocked.start is not None and blocked.target is not None:

@@ -16,6 +16,7 @@ from typing import TYPE_CHECKING, Any
 from rich.text import Text
 
 from tm_tui.core.plan import format_seconds, program_seconds
+from tm_tui.ui.widgets.pendant import virtual_pendant
 from tm_tui.workbench.session import PICK_PORT
 
 if TYPE_CHECKING:
@@ -175,31 +176,43 @@ class ArmRuns:
         if ctl is None:
             return
         n, cap = len(s.program.waypoints), s.profile.program_steps
+        virtual = virtual_pendant(self.app) is not None
         body = Text.assemble(
             "First press ",
             ("MODE+CLEAR", "bold"),
             " on the pendant: the arm keeps steps "
             "from an earlier, longer program and would play them too (the read-back shows "
             "them).\n",
+            "As the report's program does, the arm first goes home (the move checked like any "
+            "other) and its counters are read to confirm it stands there: MODE+RUN plays step 1 "
+            "from where the arm is. ",
             f"Then {n} {'step' if n == 1 else 'steps'} ({n} of {cap} in memory) are written "
             "with @QWRITE and read back "
-            "with @QDUMP. The arm does not move. MODE+RUN on the pendant then loops the "
+            "with @QDUMP; that does not move the arm. MODE+RUN on the pendant then loops the "
             "program; p here plays it once.",
         )
-        choices = [Choice("enter", "download", "download")]
-        if getattr(ctl, "server", None) is not None:
-            choices.append(Choice("c", "MODE+CLEAR the virtual arm, then download", "clear"))
+        choices = [Choice("enter", "home, then download", "home")]
+        if virtual:
+            choices.append(Choice("c", "MODE+CLEAR the virtual arm, home, download", "clear"))
+        choices.append(Choice("w", "download where it stands", "stay"))
         self.app.push_screen(
             ConfirmScreen("Save to TeachMover", body, choices),
-            lambda answer: self._start_download(answer == "clear") if answer else None,
+            lambda answer: (
+                self._start_download(answer == "clear", home=answer != "stay") if answer else None
+            ),
         )
 
-    def _start_download(self, clear: bool) -> None:
+    def _start_download(self, clear: bool, *, home: bool = True) -> None:
         ctl = self._controller("download the program")
         if ctl is None:
             return
-        if clear and getattr(ctl, "server", None) is not None:
-            ctl.server.arm.clear_memory()  # what MODE+CLEAR on its pendant does
+        pendant = virtual_pendant(self.app)
+        if clear and pendant is not None:
+            try:
+                self.say(f"virtual pendant, MODE+CLEAR: {pendant.clear()}")
+            except Exception as exc:  # PendantError: it is moving the arm
+                self.say(f"not downloaded: {exc}", "error")
+                return
         self._end_animation_quietly()
         rows = self._rows()
         self.job, self.job_row = "download", 0
@@ -215,7 +228,7 @@ class ArmRuns:
                 )
                 self._sync()
 
-        ctl.download(rows, progress=progress, done=self._download_done)
+        ctl.download(rows, progress=progress, done=self._download_done, home_first=home)
 
     def _download_done(self, outcome) -> None:
         self.job, self.job_row = None, None
@@ -232,10 +245,37 @@ class ArmRuns:
                 + (f" (and {more} more differences)" if more else ""),
                 "error",
             )
+            if len(outcome.readback) > len(outcome.written):
+                self._offer_clear(len(outcome.readback) - len(outcome.written))
             return
+        loops = "MODE+RUN on the pendant loops it"
+        if virtual_pendant(self.app) is not None:
+            loops += " (F7 then r on the virtual arm)"
         self.say(
             f"stored and verified: {len(outcome.written)} steps written and read back "
-            f"in {format_seconds(outcome.seconds)}; p runs it, MODE+RUN on the pendant loops it"
+            f"in {format_seconds(outcome.seconds)}; p runs it, {loops}"
+        )
+
+    def _offer_clear(self, extra: int) -> None:
+        """Steps left from an earlier program: on the virtual arm, offer the MODE+CLEAR the
+        message asks for (a real arm's pendant is in the student's hands)."""
+        from tm_tui.ui.widgets.dialogs import Choice, ConfirmScreen
+
+        if virtual_pendant(self.app) is None:
+            return
+        body = Text.assemble(
+            f"The arm holds {extra} more step{'s' if extra > 1 else ''} after yours, from an "
+            "earlier program: MODE+RUN would play them too. On a real arm you press ",
+            ("MODE+CLEAR", "bold"),
+            " on the pendant and download again; this arm is virtual, so tm-tui can press it.",
+        )
+        self.app.push_screen(
+            ConfirmScreen(
+                "Steps left from an earlier program",
+                body,
+                [Choice("c", "clear the virtual arm and download again", "clear")],
+            ),
+            lambda answer: self._start_download(True) if answer == "clear" else None,
         )
 
     def action_run_stored(self) -> None:
@@ -250,7 +290,8 @@ class ArmRuns:
             "The arm plays the program in its memory once (@RUN). tm-tui reads the memory "
             "first and checks every move it will make.\n",
             ("Esc cannot stop a stored program", "bold"),
-            ": the pendant's STOP key does.",
+            ": the pendant's STOP key does"
+            + (" (F7 then Space on the virtual arm)." if virtual_pendant(self.app) else "."),
         )
         self.app.push_screen(
             ConfirmScreen("Run the stored program", body, [Choice("enter", "run", "run")]),
@@ -264,7 +305,10 @@ class ArmRuns:
         self._end_animation_quietly()
         self.job, self.job_row = "stored", None
         # the arm says nothing until the program ends: a bar that pulses, for as long as it runs
-        self._progress(None, "the arm is playing its stored program (STOP on the pendant stops it)")
+        stop = "STOP on the pendant stops it"
+        if virtual_pendant(self.app) is not None:
+            stop += "; F7 then Space is the virtual arm's"
+        self._progress(None, f"the arm is playing its stored program ({stop})")
         self.say("running the stored program (@RUN)")
         ctl.run_stored(done=self._stored_done)
 

@@ -23,7 +23,6 @@ from textual.containers import Vertical
 from textual.message import Message
 from textual.widgets import Static
 
-from tm_tui.emulator.pendant_keys import PendantPad
 from tm_tui.ui.widgets.dialogs import Dialog
 from tm_tui.ui.widgets.pendant_bindings import PENDANT_BINDINGS
 
@@ -31,6 +30,7 @@ if TYPE_CHECKING:
     from textual.app import App
 
     from tm_tui.emulator.pendant import Pendant
+    from tm_tui.emulator.pendant_keys import PendantPad
 
 FOLLOW_S = 0.1  # how often the counters are drawn while the arm moves
 
@@ -74,9 +74,11 @@ class PendantScreen(Dialog[None]):
     BINDINGS = PENDANT_BINDINGS
 
     def __init__(self, pendant: Pendant, *, read_arm=None) -> None:
+        from tm_tui.emulator.pendant_keys import PendantPad  # when F7 opens it, not at start
+
         super().__init__()
         self.pendant = pendant
-        self.pad = PendantPad(pendant)
+        self.pad: PendantPad = PendantPad(pendant)
         self.read_arm = read_arm  # read_arm(adopt): the app reads the arm (the ghost, or the model)
         self.outcome = Text("")
         self.keep_running = False  # closed with F7: a MODE+RUN loop goes on (Esc stops it)
