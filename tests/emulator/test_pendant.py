@@ -10,7 +10,7 @@ from tm_tui.core.arm import default_profile
 from tm_tui.core.steps import joints_from_steps
 from tm_tui.emulator import VirtualTeachMover
 from tm_tui.emulator.pendant import PendantError, execute, jog_deltas
-from tm_tui.emulator.pendant_keys import PendantPad
+from tm_tui.emulator.pendant_keys import PendantPad, typed_keys
 from tm_tui.protocol.commands import QWriteRecord
 
 P = default_profile()
@@ -166,3 +166,8 @@ def test_power_off_ends_the_run_loop(arm):
     wait_for(lambda: arm.pendant.passes >= 1, what="a pass")
     arm.abort()
     wait_for(lambda: not arm.pendant.busy, what="the loop to end")
+
+
+def test_arrow_and_function_keys_are_not_pendant_keys():
+    # an arrow sends ESC [ A: the "[" in it must not shrink the jogs
+    assert typed_keys("3\x1b[A+\x1bOP\x1b[15~-") == "3+-"

@@ -172,7 +172,7 @@ def run(args: argparse.Namespace) -> int:
 def _serve_keys(pendant, stop: threading.Event, wake: int, keys: str) -> None:
     """Until ``stop`` (or Ctrl-C): the pendant's keys from this terminal, each outcome on
     stderr. Blocks without polling; with no terminal to read, it only waits."""
-    from tm_tui.emulator.pendant_keys import PendantPad, terminal_keys
+    from tm_tui.emulator.pendant_keys import PendantPad, terminal_keys, typed_keys
 
     try:
         fd = sys.stdin.fileno()
@@ -194,7 +194,7 @@ def _serve_keys(pendant, stop: threading.Event, wake: int, keys: str) -> None:
             data = os.read(fd, 64)
             if not data:
                 return  # the terminal went away
-            for char in data.decode("latin-1"):
+            for char in typed_keys(data.decode("latin-1")):
                 said = pad.press(char)
                 if said is not None:
                     print(f"pendant: {said}", file=sys.stderr, flush=True)

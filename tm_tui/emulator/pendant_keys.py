@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import contextlib
 import os
+import re
 from collections.abc import Iterator
 from dataclasses import dataclass
 
@@ -123,7 +124,17 @@ def terminal_keys(fd: int) -> Iterator[bool]:
         tty.setcbreak(fd, termios.TCSANOW)
         yield True
     finally:
-        termios.tcsetattr(fd, termios.TCSADRAIN, saved)
+        with contextlib.suppress(termios.error, OSError):  # a terminal that hung up is gone
+            termios.tcsetattr(fd, termios.TCSADRAIN, saved)
+
+
+# what a terminal sends for arrows, function keys ...: not the pendant's keys ("[" is one)
+_ESCAPE = re.compile(r"\x1b(?:\[[0-9;?]*[ -/]*[@-~]|O.|.)?", re.S)
+
+
+def typed_keys(text: str) -> str:
+    """The keys in what a terminal sent, its escape sequences (an arrow key) left out."""
+    return _ESCAPE.sub("", text)
 
 
 def _in_foreground(fd: int) -> bool:

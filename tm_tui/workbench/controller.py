@@ -504,15 +504,18 @@ class ArmController:
 
         ops = self.ops
         home = steps_from_joints(self.profile, self.profile.home_deg, self.profile.grip.min_mm)
-        if move:
+        self.stats.reads += 1
+        pos = ops.read_position()
+        if move and pos.steps != home:
             self._state(ArmState.MOVING)
             try:
-                ops.move_steps(home, speed)  # reads, checks, one @STEP (a refusal sends none)
+                # checked from where it stands, one @STEP (a refusal sends none)
+                ops.move_steps(home, speed, start=pos.steps)
                 self.stats.moves += 1
             finally:
                 self._state(ArmState.IDLE, "")
-        self.stats.reads += 1
-        pos = ops.read_position()
+            self.stats.reads += 1
+            pos = ops.read_position()  # the counters say where it is, not the plan
         self._actual(pos)
         if pos.steps == home:
             return

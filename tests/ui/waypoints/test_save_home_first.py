@@ -36,6 +36,12 @@ def records(session):
     ]
 
 
+def offer_shown(app, title: str) -> bool:
+    """That dialog is on screen, drawn (pushing it is not enough)."""
+    screen = app.screen
+    return getattr(screen, "title_text", "") == title and bool(screen.query("#confirm-body"))
+
+
 def body(app) -> str:
     return str(app.screen.query_one("#confirm-body").render())
 
@@ -56,6 +62,12 @@ async def test_save_brings_the_arm_home_and_reads_it_there_before_writing_a_step
         first_write = sent.index("QWRITE")
         # read, the move home, a read that confirms it, and only then the steps
         assert sent[:first_write] == ["READ", "STEP", "READ"]
+        since = len(server.history)
+        await pilot.press("w", "c")  # at home already: read, and no move
+        assert await until(lambda: pane.job is None and len(server.history) > since)
+        assert await until(lambda: "stored and verified" in s.message.text)
+        sent = words(server.history[since:])
+        assert sent[: sent.index("QWRITE")] == ["READ"]
         assert server.arm.counters == (0,) * 6 and server.arm.memory == records(s)
         assert not s.ghost_differs  # the ghost followed it home
 
@@ -97,7 +109,8 @@ async def test_leftover_steps_on_the_virtual_arm_offer_the_mode_clear_asked_for(
         longer = [*records(s), *[QWriteRecord(i, 190, (0,) * 6) for i in (10, 11, 12)]]
         server.arm.load_memory(longer)
         await pilot.press("w", "enter")
-        assert await until(lambda: isinstance(app.screen, ConfirmScreen))
+        offered = "Steps left from an earlier program"
+        assert await until(lambda: offer_shown(app, offered)), s.message.text
         assert "holds 3 more steps" in body(app) and "tm-tui can press it" in body(app)
         await pilot.press("c")  # clear the virtual arm and download again
         assert await until(lambda: pane.job is None and "stored and verified" in s.message.text)
