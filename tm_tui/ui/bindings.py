@@ -17,6 +17,7 @@ APP_BINDINGS = [
     Binding("f5", "show_tab('serial')", "Serial tab", show=False, id="app.tab-serial", tooltip="show the Serial pane"),
     Binding("T", "tip_path", "tip path", show=False, id="app.tip-path", tooltip="every view shows the tip's path: off, the move to the selected waypoint, every move of the program (each piece's ends marked)"),
     Binding("C", "tip_compare", "joint vs line", show=False, id="app.tip-compare", tooltip="every view shows the joint-move curve and the straight line into the selected waypoint together"),
+    Binding("f7", "pendant", "pendant", id="app.pendant", tooltip="the virtual arm's teach pendant: MODE+CLEAR, MODE+ZERO, MODE+RUN, STOP and the jog keys (F7 again closes it)"),
     Binding("q", "quit", "quit", show=False, id="app.quit", tooltip="quit (the arm stays where it is)"),
 ]
 # fmt: on
