@@ -260,8 +260,51 @@ def test_without_a_terminal_it_runs_and_says_the_keys_are_not_there(tmp_path):
         device = proc.stdout.readline().strip()
         with serial.Serial(device, 9600, timeout=5) as port:
             assert ask(port, b"@READ\r", 2) == b"1\r0,0,0,0,0,0,0\r"
+        said = _stderr_until(proc, "no pendant keys here")
         proc.send_signal(signal.SIGINT)
         _, err = proc.communicate(timeout=10)
     finally:
         proc.kill()
-    assert proc.returncode == 0 and "no pendant keys here" in err and "Traceback" not in err
+    assert "use --control" in said
+    assert proc.returncode == 0 and "Traceback" not in err
+
+
+def _stderr_until(proc: subprocess.Popen, words: str, timeout: float = 10.0) -> str:
+    """What the process wrote on stderr up to ``words`` (read from the pipe itself: the text
+    wrapper's buffer would hide lines from select)."""
+    said = b""
+    fd = proc.stderr.fileno()
+    deadline = time.monotonic() + timeout
+    while words.encode() not in said and time.monotonic() < deadline:
+        ready, _, _ = select.select([fd], [], [], 0.1)
+        if ready:
+            chunk = os.read(fd, 4096)
+            if not chunk:
+                break
+            said += chunk
+    if words.encode() not in said:
+        raise AssertionError(f"{words!r} never came on stderr: {said!r}")
+    return said.decode()
+
+
+def test_ctrl_c_as_soon_as_it_starts_stops_it_cleanly(tmp_path):
+    """A Ctrl-C the moment the port is printed (before the key loop runs) still stops the arm
+    cleanly: exit 0, no traceback, the control socket removed."""
+    control = tmp_path / "pendant.sock"
+    proc = subprocess.Popen(
+        [*EMULATE, "--control", str(control)],
+        stdin=subprocess.DEVNULL,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        cwd=ROOT,
+    )
+    try:
+        proc.stdout.readline()
+        proc.send_signal(signal.SIGINT)
+        _, err = proc.communicate(timeout=10)
+    finally:
+        proc.kill()
+    assert proc.returncode == 0, err
+    assert "virtual arm stopped" in err and "Traceback" not in err
+    assert not control.exists()

@@ -88,8 +88,6 @@ def add_parser(sub) -> argparse.ArgumentParser:
 
 def run(args: argparse.Namespace) -> int:
     from tm_tui.emulator import start_virtual_arm
-    from tm_tui.emulator.control import ControlPathError, PendantControl
-    from tm_tui.emulator.pendant_keys import key_list
 
     profile = load_profile_arg(args)
     baud = line_baud(args, profile)
@@ -118,17 +116,47 @@ def run(args: argparse.Namespace) -> int:
     except OSError as exc:
         print(f"tm-tui: cannot start the virtual arm: {exc}", file=sys.stderr)
         return EXIT_FAILED
+    # from here on a Ctrl-C at any moment (even while the banner is printed, before the key
+    # loop has started) stops the arm cleanly: the control socket removed, exit 0
     control = None
-    if args.control is not None:
-        try:
-            control = PendantControl(
-                args.control,
-                server.arm.pendant,
-                on_command=None if args.quiet else lambda c, r: log_event("note", _said(c, r)),
-            )
-        except ControlPathError as exc:
-            server.close()
-            return fail_usage(str(exc))
+    try:
+        control = _open_control(args, server, log_event)
+        _banner(args, server, profile, baud, control)
+        _serve_until_stopped(server, _key_list())
+    except KeyboardInterrupt:
+        pass
+    finally:
+        if control is not None:
+            control.close()
+        server.close()
+    print("virtual arm stopped", file=sys.stderr)
+    return EXIT_OK
+
+
+def _key_list() -> str:
+    from tm_tui.emulator.pendant_keys import key_list
+
+    return key_list()
+
+
+def _open_control(args, server, log_event):
+    """The ``--control`` socket (None without the option); a path it cannot use is a usage
+    error."""
+    from tm_tui.emulator.control import ControlPathError, PendantControl
+
+    if args.control is None:
+        return None
+    try:
+        return PendantControl(
+            args.control,
+            server.arm.pendant,
+            on_command=None if args.quiet else lambda c, r: log_event("note", _said(c, r)),
+        )
+    except ControlPathError as exc:
+        fail_usage(str(exc))
+
+
+def _banner(args, server, profile, baud, control) -> None:
     print(server.port, flush=True)
     where = f" (also {args.link})" if args.link else ""
     print(
@@ -140,6 +168,10 @@ def run(args: argparse.Namespace) -> int:
     )
     if control is not None:
         print(f"pendant control socket: {control.path}", file=sys.stderr, flush=True)
+
+
+def _serve_until_stopped(server, keys: str) -> None:
+    """The pendant's keys from this terminal until Ctrl-C, SIGTERM or SIGHUP."""
     stop = threading.Event()
     wake_r, wake_w = os.pipe()
 
@@ -149,24 +181,17 @@ def run(args: argparse.Namespace) -> int:
             os.write(wake_w, b"x")
 
     previous = {}
-    for name in ("SIGTERM", "SIGHUP"):
-        sig = getattr(signal, name, None)
-        if sig is not None:
-            previous[sig] = signal.signal(sig, on_signal)
     try:
-        _serve_keys(server.arm.pendant, stop, wake_r, key_list())
-    except KeyboardInterrupt:
-        pass
+        for name in ("SIGTERM", "SIGHUP"):
+            sig = getattr(signal, name, None)
+            if sig is not None:
+                previous[sig] = signal.signal(sig, on_signal)
+        _serve_keys(server.arm.pendant, stop, wake_r, keys)
     finally:
-        if control is not None:
-            control.close()
-        server.close()
         for sig, handler in previous.items():
             signal.signal(sig, handler)
         for fd in (wake_r, wake_w):
             os.close(fd)
-    print("virtual arm stopped", file=sys.stderr)
-    return EXIT_OK
 
 
 def _serve_keys(pendant, stop: threading.Event, wake: int, keys: str) -> None:
