@@ -116,21 +116,58 @@ def run(args: argparse.Namespace) -> int:
     except OSError as exc:
         print(f"tm-tui: cannot start the virtual arm: {exc}", file=sys.stderr)
         return EXIT_FAILED
-    # from here on a Ctrl-C at any moment (even while the banner is printed, before the key
-    # loop has started) stops the arm cleanly: the control socket removed, exit 0
+    # from here on Ctrl-C, SIGTERM and SIGHUP at any moment (even while the banner is
+    # printed, before the key loop has started) stop the arm cleanly: the control socket
+    # removed, exit 0. They set an event and wake the key loop rather than raise
+    # KeyboardInterrupt wherever the main thread happens to be.
+    stopper = _Stopper()
     control = None
     try:
+        stopper.install()
         control = _open_control(args, server, log_event)
         _banner(args, server, profile, baud, control)
-        _serve_until_stopped(server, _key_list())
-    except KeyboardInterrupt:
+        _serve_keys(server.arm.pendant, stopper.event, stopper.wake, _key_list())
+    except KeyboardInterrupt:  # a Ctrl-C before the handlers were in
         pass
     finally:
+        stopper.restore()
         if control is not None:
             control.close()
         server.close()
+        stopper.close()
     print("virtual arm stopped", file=sys.stderr)
     return EXIT_OK
+
+
+class _Stopper:
+    """The signals that stop ``tm-tui emulate``, turned into an event and a wake-up pipe."""
+
+    SIGNALS = ("SIGINT", "SIGTERM", "SIGHUP")
+
+    def __init__(self) -> None:
+        self.event = threading.Event()
+        self.wake, self._wake_w = os.pipe()
+        self._previous: dict[int, object] = {}
+
+    def _on_signal(self, *_: object) -> None:
+        self.event.set()
+        with contextlib.suppress(OSError):
+            os.write(self._wake_w, b"x")
+
+    def install(self) -> None:
+        for name in self.SIGNALS:
+            sig = getattr(signal, name, None)
+            if sig is not None:
+                self._previous[sig] = signal.signal(sig, self._on_signal)
+
+    def restore(self) -> None:
+        for sig, handler in self._previous.items():
+            signal.signal(sig, handler)
+        self._previous.clear()
+
+    def close(self) -> None:
+        for fd in (self.wake, self._wake_w):
+            os.close(fd)
 
 
 def _key_list() -> str:
@@ -168,30 +205,6 @@ def _banner(args, server, profile, baud, control) -> None:
     )
     if control is not None:
         print(f"pendant control socket: {control.path}", file=sys.stderr, flush=True)
-
-
-def _serve_until_stopped(server, keys: str) -> None:
-    """The pendant's keys from this terminal until Ctrl-C, SIGTERM or SIGHUP."""
-    stop = threading.Event()
-    wake_r, wake_w = os.pipe()
-
-    def on_signal(*_: object) -> None:
-        stop.set()
-        with contextlib.suppress(OSError):
-            os.write(wake_w, b"x")
-
-    previous = {}
-    try:
-        for name in ("SIGTERM", "SIGHUP"):
-            sig = getattr(signal, name, None)
-            if sig is not None:
-                previous[sig] = signal.signal(sig, on_signal)
-        _serve_keys(server.arm.pendant, stop, wake_r, keys)
-    finally:
-        for sig, handler in previous.items():
-            signal.signal(sig, handler)
-        for fd in (wake_r, wake_w):
-            os.close(fd)
 
 
 def _serve_keys(pendant, stop: threading.Event, wake: int, keys: str) -> None:
