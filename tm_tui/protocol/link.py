@@ -33,6 +33,7 @@ from tm_tui.protocol.errors import (
     PortNotFoundError,
     quote,
 )
+from tm_tui.protocol.port_url import host_port, is_network_url, url_scheme
 
 log = logging.getLogger(__name__)
 
@@ -101,6 +102,8 @@ def _open_error(url: str, exc: BaseException) -> LinkError:
             f"(sudo usermod -aG dialout $USER, then log in again)",
             url,
         )
+    if is_network_url(url):
+        return _network_open_error(url, text, cause)
     if isinstance(cause, ConnectionRefusedError) or "refused" in text:
         return PortNotFoundError(
             f"nothing accepted a connection at {url}: is `tm-tui emulate --tcp PORT` running "
@@ -111,6 +114,53 @@ def _open_error(url: str, exc: BaseException) -> LinkError:
         return PortNotFoundError(
             f"no serial port {url}: check the cable or USB adapter is plugged in; ports on this "
             f"machine: {', '.join(list_ports()) or 'none found'}",
+            url,
+        )
+    return LinkError(f"could not open {url}: {text}", url)
+
+
+def _network_open_error(url: str, text: str, cause: BaseException | None) -> LinkError:
+    """A ``socket://`` or ``rfc2217://`` URL that would not open, in words."""
+    where = host_port(url)
+    rfc2217 = url_scheme(url) == "rfc2217"
+    if isinstance(cause, ConnectionRefusedError) or "refused" in text:
+        server = (
+            "an RFC 2217 server (ser2net, a device server, tm-tui guard)"
+            if rfc2217
+            else ("a raw TCP serial server (ser2net, tm-tui guard, tm-tui emulate --tcp)")
+        )
+        return PortNotFoundError(
+            f"nothing accepted a connection at {where} ({url}): is {server} running there, "
+            f"on that port? Another client may also be holding it.",
+            url,
+        )
+    if "does not seem to support RFC2217" in text:
+        return LinkError(
+            f"the server at {where} does not speak RFC 2217 (it did not answer the telnet "
+            f"negotiation): if it is a raw TCP port (ser2net's raw mode, tm-tui emulate --tcp, "
+            f"tm-tui guard --listen), open socket://{where} instead",
+            url,
+        )
+    if "does not accept parameter change" in text:
+        return LinkError(
+            f"the RFC 2217 server at {where} would not set the line to the baud rate and "
+            f"framing asked for: check --baud against the server's set-up",
+            url,
+        )
+    if "Name or service not known" in text or "nodename nor servname" in text:
+        return PortNotFoundError(
+            f"no host {where.rsplit(':', 1)[0]!r} ({url}): check the name, or use its address",
+            url,
+        )
+    if "timed out" in text:
+        return PortNotFoundError(
+            f"no answer from {where} ({url}): is the address right, and does a firewall let "
+            f"this machine through?",
+            url,
+        )
+    if "expected a string in the form" in text or "invalid" in text.lower():
+        return LinkError(
+            f"cannot use {url!r} as a network port: write it as {url_scheme(url)}://HOST:PORT",
             url,
         )
     return LinkError(f"could not open {url}: {text}", url)
@@ -173,15 +223,17 @@ class Link:
         """
         import serial
 
+        from tm_tui.protocol.network_port import port_for_url
+        from tm_tui.protocol.port_url import supports_write_timeout
+
         url = str(url)
         try:
             line = LineSettings(int(baud), bytesize, parity, stopbits)
         except ValueError as exc:
             raise LinkError(f"cannot open {url} with these settings: {exc}", url) from None
         try:
-            ser = serial.serial_for_url(
+            ser = port_for_url(
                 url,
-                do_not_open=True,
                 baudrate=line.baud,
                 bytesize=line.bytesize,
                 parity=line.parity,
@@ -197,7 +249,8 @@ class Link:
         # lines never rise (pyserial applies them during open).
         ser.dtr = False
         ser.rts = False
-        ser.write_timeout = 5.0
+        if supports_write_timeout(url):
+            ser.write_timeout = 5.0
         try:
             ser.open()
         except (serial.SerialException, OSError) as exc:

@@ -19,6 +19,7 @@ from textual.widgets.option_list import Option
 
 from tm_tui.core.baud import baud_rates
 from tm_tui.protocol.link import PARITIES, LineSettings
+from tm_tui.protocol.port_url import network_url_problem
 from tm_tui.ui.serial.commands import Blocked
 from tm_tui.ui.widgets.dialogs import Dialog
 from tm_tui.ui.widgets.prompt import PromptInput, TypeAhead
@@ -119,8 +120,9 @@ class PortPickerScreen(SerialDialog[PortChoice | None]):
             box.border_title = "Connect to an arm"
             yield Static(
                 "Pick a port (Enter connects, Ctrl+R scans again), or type a device path or "
-                "pyserial URL. The TeachMover talks 9600 8N1 unless its baud switch says "
-                "otherwise.",
+                "pyserial URL (an arm on the lab network: rfc2217://HOST:PORT or "
+                "socket://HOST:PORT). The TeachMover talks 9600 8N1 unless its baud switch "
+                "says otherwise.",
                 classes="dialog-text",
             )
             yield OptionList(*self._options(), id="port-list")
@@ -128,7 +130,7 @@ class PortPickerScreen(SerialDialog[PortChoice | None]):
                 self.current.port
                 if self.current.port and self.current.port not in self._listed()
                 else "",
-                placeholder="or type: /dev/ttyUSB0, COM3, socket://127.0.0.1:7070",
+                placeholder="or type: /dev/ttyUSB0, COM3, rfc2217://lab-pc:4000",
                 id="port-path",
                 compact=True,
             )
@@ -224,6 +226,10 @@ class PortPickerScreen(SerialDialog[PortChoice | None]):
         choice = self.choice()
         if choice is None:
             self.query_one("#port-error", Static).update("pick a port or type a path first")
+            return
+        problem = network_url_problem(choice.port) if choice.port else None
+        if problem:  # say it here, where it can be fixed, not after a failed connect
+            self.query_one("#port-error", Static).update(Text(problem, "red"))
             return
         self.dismiss(choice)
 
