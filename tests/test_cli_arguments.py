@@ -74,6 +74,22 @@ BAD = {
         ("--link", ""),
     ],
     "bench": [("--only", "nonsense")],
+    "guard": [
+        ("--listen", "4000"),  # no --port: which arm?
+        ("--port", "x"),  # serves nothing
+        ("--port", "x", "--listen", "70000"),
+        ("--port", "x", "--listen", "lab-pc:4000"),  # a name, not an address of this machine
+        ("--port", "x", "--listen-raw", "four"),
+        ("--port", "x", "--listen", "0.0.0.0:4000"),  # beyond this machine without --allow
+        ("--port", "x", "--listen", "4000", "--allow", "10.1.2.0/33"),
+        ("--port", "x", "--listen", "4000", "--allow", "lab"),
+        ("--port", "x", "--listen", "4000", "--idle-release", "0"),
+        ("--port", "x", "--listen", "4000", "--idle-release", "nan"),
+        ("--port", "x", "--listen", "4000", "--log", ""),
+        ("--port", "x", "--listen", "4000", "--log-keep", "0"),
+        ("--port", "x", "--group", "lab"),  # --group without --link
+        ("--port", "x", "--link", "l", "--group", "no-such-group-here"),
+    ],
 }
 
 # What each command needs to run, so that only the option under test can make it fail.
@@ -87,6 +103,7 @@ GOOD = {
     "recover": ("--restore", "1", "--discard", "1"),  # refused after parsing: nothing touched
     "emulate": ("--tcp", "0", "--link", "x"),  # refused after parsing: no virtual arm starts
     "bench": ("--only", "nonsense"),
+    "guard": ("--port", "x", "--listen", "0.0.0.0:1"),  # refused after parsing: no --allow
 }
 
 # A value of each global option good enough to parse, and a bad one.

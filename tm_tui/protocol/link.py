@@ -141,7 +141,7 @@ def _network_open_error(url: str, text: str, cause: BaseException | None) -> Lin
             f"tm-tui guard --listen), open socket://{where} instead",
             url,
         )
-    if "does not accept parameter change" in text:
+    if "does not accept parameter change" in text or "rejected value" in text:
         return LinkError(
             f"the RFC 2217 server at {where} would not set the line to the baud rate and "
             f"framing asked for: check --baud against the server's set-up",
@@ -253,7 +253,8 @@ class Link:
             ser.write_timeout = 5.0
         try:
             ser.open()
-        except (serial.SerialException, OSError) as exc:
+        except (serial.SerialException, OSError, ValueError) as exc:
+            # ValueError: an RFC 2217 server that rejects the baud rate or framing asked for
             raise _open_error(url, exc) from None
         link = cls(ser, url, line.baud, [listener] if listener else [], line)
         if exclusive:

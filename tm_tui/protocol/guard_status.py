@@ -1,0 +1,83 @@
+"""The one line a ``tm-tui guard`` adds to the arm's protocol: ``@GUARD``, a status query.
+
+The TeachMover has no such command (it answers ``2`` and does nothing), so the arm's protocol
+stays unchanged for every other client; a guard answers it itself, without touching the arm:
+a ``1`` status line, then one line of JSON (no CR inside: JSON escapes control characters)::
+
+    @GUARD\\r  ->  1\\r{"guard": 1, "you": "127.0.0.1:53211", "holder": "alice (local link)",
+                   "since": "14:02:11", "idle_release_s": 120, "refused": "..."}\\r
+
+``holder`` is who drives the arm now (None: nobody), ``since`` when they took it (local time,
+as the guard's log writes it), ``refused`` why the asking client's last move was refused (None
+when it was not). tm-tui asks after it connects and after a move comes back refused.
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import asdict, dataclass
+
+from tm_tui.protocol.commands import CR
+from tm_tui.protocol.errors import ProtocolError, quote
+
+GUARD_WORD = "GUARD"
+FORMAT = 1
+REPLY_BYTES = 2 + 400  # the status line and a generous JSON line, for a timeout
+
+
+def encode_guard_query(symbol: str = "@") -> bytes:
+    return f"{symbol}{GUARD_WORD}".encode("ascii") + CR
+
+
+def is_guard_query(text: str, symbol: str = "@") -> bool:
+    """Whether a client's line (without CR) is ``@GUARD`` (any case, spaces around)."""
+    body = text.strip(" \t\r\n")
+    return body.startswith(symbol) and body[len(symbol) :].strip().upper() == GUARD_WORD
+
+
+@dataclass(frozen=True)
+class GuardStatus:
+    """What a guard says about the arm, for the client that asked."""
+
+    you: str
+    holder: str | None = None
+    since: str | None = None
+    idle_release_s: float | None = None
+    refused: str | None = None
+    guard: int = FORMAT
+
+    @property
+    def you_hold(self) -> bool:
+        return self.holder is not None and self.holder == self.you
+
+    def reply(self) -> bytes:
+        """The guard's answer to ``@GUARD``: status ``1`` and the JSON line."""
+        text = json.dumps(asdict(self), ensure_ascii=True, separators=(",", ":"))
+        return b"1" + CR + text.encode("ascii") + CR
+
+    @classmethod
+    def parse(cls, line: str | bytes) -> GuardStatus:
+        """The JSON line of a guard's reply; ``ProtocolError`` if it is not one."""
+        raw = line.encode("latin-1") if isinstance(line, str) else bytes(line)
+        try:
+            data = json.loads(raw.decode("ascii"))
+            if not isinstance(data, dict) or data.get("guard") != FORMAT:
+                raise ValueError("not a guard status")
+            return cls(
+                you=str(data["you"]),
+                holder=None if data.get("holder") is None else str(data["holder"]),
+                since=None if data.get("since") is None else str(data["since"]),
+                idle_release_s=data.get("idle_release_s"),
+                refused=None if data.get("refused") is None else str(data["refused"]),
+            )
+        except (ValueError, KeyError, UnicodeDecodeError):
+            raise ProtocolError(f"not a guard's status line: {quote(raw)}", raw) from None
+
+    def summary(self) -> str:
+        """In a few words, for a header: ``guarded, held by you`` / ``by alice since 14:02``."""
+        if self.holder is None:
+            return "guarded, free"
+        if self.you_hold:
+            return "guarded, held by you"
+        since = f" since {self.since}" if self.since else ""
+        return f"guarded, held by {self.holder}{since}"
