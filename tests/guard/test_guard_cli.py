@@ -11,9 +11,10 @@ from pathlib import Path
 import pytest
 
 from tests.cli_helpers import ROOT, tm
-from tests.guard.conftest import PROFILE
+from tests.guard.conftest import PROFILE, RawClient
 from tm_tui.core.plan import plan_moves
 from tm_tui.core.program import load_program
+from tm_tui.core.steps import steps_from_joints
 from tm_tui.emulator import start_virtual_arm
 from tm_tui.protocol.errors import PortBusyError
 from tm_tui.protocol.link import Link
@@ -76,6 +77,20 @@ def test_send_runs_a_program_through_the_guard(guard_process):
     assert arm.arm.counters == plan_moves(PROFILE, load_program(PICK, PROFILE))[-1].target
     text = log.read_text(encoding="utf-8")
     assert text.count("\tsent\t") >= 9 and "refused" not in text
+
+
+def test_send_while_another_client_holds_the_arm_says_who(guard_process):
+    arm, proc, (device, rfc2217, raw), log = guard_process
+    student = RawClient(raw)
+    try:
+        here = steps_from_joints(PROFILE, (5, 10, -20, 10, 0), 0)
+        assert student.ask(f"@STEP 240,{','.join(map(str, here))}\r".encode()) == b"1\r"
+        refused = tm("send", PICK, "--port", rfc2217, ok=(1,))
+    finally:
+        student.close()
+    assert "Traceback" not in refused.stderr
+    assert f"held by {student.name} since" in refused.stderr
+    assert arm.arm.counters == here  # send moved nothing
 
 
 def test_guard_stops_cleanly_on_sigterm(tmp_path):

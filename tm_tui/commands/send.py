@@ -93,6 +93,7 @@ def run(args: argparse.Namespace) -> int:
     from tm_tui.core.errors import TmTuiError
     from tm_tui.core.plan import plan_moves
     from tm_tui.core.program import ProgramTooLongError, check_fits_memory
+    from tm_tui.protocol.guard_status import explain_refusal
     from tm_tui.protocol.link import Link
     from tm_tui.protocol.operations import ArmOperations
 
@@ -134,6 +135,7 @@ def run(args: argparse.Namespace) -> int:
             moves = plan_moves(profile, program)
             return _online(ops, program, rows, [m.seconds for m in moves])
         except TmTuiError as exc:
+            explain_refusal(link, exc, ops.symbol)  # a guard's reason, when a guard refused it
             warn(_explain(exc))
             return EXIT_FAILED
 

@@ -21,6 +21,7 @@ from tm_tui.core.steps import joints_from_steps
 from tm_tui.protocol import commands as cmd
 from tm_tui.protocol.commands import CommandLine, QWriteRecord, ReadReply, parse_command
 from tm_tui.protocol.errors import CommandError, ProtocolError
+from tm_tui.protocol.guard_status import GuardStatus, is_guard_query
 
 INFO, WARNING, ERROR = "info", "warning", "error"
 _LEADING_WORD = re.compile(r"[A-Za-z]+")
@@ -202,8 +203,15 @@ class Decoder:
         self._received = 0  # lines of the current reply so far
         self._expect: int | None = 1  # None: until the next command (@QDUMP)
         self._late = False
+        self._guard_query = False  # the line in flight is @GUARD, tm-tui asking for a guard
 
     def sent(self, line: bytes | str) -> Meaning:
+        text = line.decode("latin-1") if isinstance(line, bytes | bytearray) else str(line)
+        self._guard_query = is_guard_query(text, self.symbol)
+        if self._guard_query:
+            self.command = None
+            self._received, self._expect, self._late = 0, 2, False
+            return Meaning("is a tm-tui guard in front of the arm? (the arm itself answers 2)")
         try:
             self.command = parse_host_line(line, self.symbol)
         except CommandError as exc:
@@ -228,6 +236,8 @@ class Decoder:
         return meaning
 
     def _received_line(self, raw: bytes) -> Meaning:
+        if self._guard_query:
+            return self._guard_reply(raw)
         c = self.command
         word = c.word if c is not None else None
         index = self._received
@@ -258,6 +268,20 @@ class Decoder:
                 return _bad_line(raw, "a @QDUMP line")
             return Meaning(f"stored {describe_record(self.profile, record)}")
         return self._stray(raw, word)
+
+    def _guard_reply(self, raw: bytes) -> Meaning:
+        index = self._received
+        self._received += 1
+        if index == 0:
+            if raw == b"1":
+                return Meaning("a tm-tui guard answers: its status follows")
+            self._guard_query = False
+            return Meaning("no guard: the arm does not know @GUARD and did nothing")
+        self._guard_query = False
+        try:
+            return Meaning(f"the guard: {GuardStatus.parse(raw).summary()}")
+        except ProtocolError:
+            return _bad_line(raw, "a guard's status line")
 
     def _read_text(self, reply: ReadReply) -> str:
         text = describe_joints(self.profile, reply.counters)

@@ -81,3 +81,49 @@ class GuardStatus:
             return "guarded, held by you"
         since = f" since {self.since}" if self.since else ""
         return f"guarded, held by {self.holder}{since}"
+
+
+def ask_guard(link, symbol: str = "@") -> GuardStatus | None:
+    """Ask the port whether a guard stands before the arm: its status, or None (a plain arm
+    answers ``2`` to ``@GUARD`` and does nothing; one that stays silent is no guard either).
+
+    The read ends on a short silence after the status line, so a plain arm's single ``2``
+    line costs no timeout."""
+    from tm_tui.protocol.errors import LinkTimeoutError
+
+    line = encode_guard_query(symbol)
+    quiet = 0.05 + 4 * link.wire_seconds(1)
+    try:
+        lines = link.transact(
+            line,
+            expect_lines=1,
+            timeout=0.5 + link.wire_seconds(len(line) + REPLY_BYTES),
+            ok=None,
+            then_quiet=quiet,
+        )
+    except LinkTimeoutError:
+        return None
+    if len(lines) < 2 or lines[0] != "1":
+        return None
+    try:
+        return GuardStatus.parse(lines[1])
+    except ProtocolError:
+        return None
+
+
+def explain_refusal(link, exc: BaseException, symbol: str = "@") -> GuardStatus | None:
+    """When ``exc`` is a status ``2`` that a guard gave (it refused the line), ask the guard why
+    and add that to ``exc`` as a note (``the guard refused it: ...``); its status, or None when
+    no guard refused it (a plain arm's ``2``, or another error)."""
+    from tm_tui.protocol.errors import ArmStatusError, TmTuiError
+
+    if not isinstance(exc, ArmStatusError) or exc.status != 2:
+        return None
+    try:
+        status = ask_guard(link, symbol)
+    except TmTuiError:  # the link failed too: the first error is the one to show
+        return None
+    if status is None:
+        return None
+    exc.add_note(f"the guard refused it: {status.refused or 'it did not say why'}")
+    return status

@@ -45,6 +45,8 @@ class SessionHeader(Widget):
         port.append(c.label, "bold")
         if c.kind == "virtual" and c.device:
             port.append(f" {c.device}", "dim")
+        if c.guard:  # a tm-tui guard stands before the arm: who drives it
+            port.append(f" ({c.guard})", "yellow")
         # the arm's state and the live link always show: on a narrow terminal the port
         # gives way first (ellipsis), then the error's words (the error's state still shows)
         state = Text(no_wrap=True)

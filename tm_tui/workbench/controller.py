@@ -92,6 +92,7 @@ class ArmController:
         self.kind = "port" if port else "virtual"
         self._listeners: list[Listener] = []
         self._closing_links: list[threading.Thread] = []
+        self.guard = None  # a tm-tui guard's last GuardStatus, when one stands before the arm
 
     # --- what the session asks (each returns at once; the work runs on the lane) --------------
 
@@ -348,14 +349,38 @@ class ArmController:
     def _tell(self, connection: Connection) -> None:
         self._post(ConnectionChanged(connection))
 
-    def _state(self, state: ArmState, message: str | None = None) -> None:
-        self._post(ArmStateChanged(state, message))
+    def _state(self, state: ArmState, message: str | None = None, guard: str | None = None) -> None:
+        self._post(ArmStateChanged(state, message, guard))
 
     def _say(self, text: str, level: str = "info") -> None:
         self._post(Said(text, level))
 
     def _actual(self, pos, *, adopt: bool = False) -> None:
         self._post(ArmMoved(tuple(pos.q_deg), float(pos.grip_mm), adopt))
+
+    def _guard_refused(self, exc: BaseException) -> str | None:
+        """Why a guard refused a move (status 2 from a guarded arm), asked from the guard, with
+        who holds the arm in the header; None when no guard refused it."""
+        if self.guard is None or self.link is None:
+            return None
+        from tm_tui.protocol.guard_status import explain_refusal
+
+        status = explain_refusal(self.link, exc, self.symbol)
+        if status is None:
+            return None
+        self.guard = status
+        self._state(ArmState.IDLE, "", guard=status.summary())
+        return exc.__notes__[-1]
+
+    def _guard_moved(self) -> None:
+        """A move went through a guard: this session holds the arm now (the guard gives the
+        hold to whoever moves first), so the header says so without asking."""
+        g = self.guard
+        if g is not None and not g.you_hold:
+            from dataclasses import replace
+
+            self.guard = replace(g, holder=g.you, refused=None)
+            self._state(ArmState.MOVING, None, guard=self.guard.summary())
 
     def _connect_job(self) -> None:
         device = self.port
@@ -396,13 +421,19 @@ class ArmController:
             self.ops.symbol = self.symbol
             self.stats.reads += 1
             pos = self.ops.read_position()
+            self.guard = None
+            if self.port is not None:  # a port may be a tm-tui guard's: it answers @GUARD
+                from tm_tui.protocol.guard_status import ask_guard
+
+                self.guard = ask_guard(self.link, self.symbol)
         except Exception as exc:  # a port that will not open: say why, stay disconnected
             why = _why(exc)
             self._tell(Connection(self.kind, self.port or "", ArmState.ERROR, why))
             self._say(f"no arm: {why}", "error")
             self._drop_link()  # a later reconnect may still succeed
             return
-        self._tell(Connection(self.kind, device, ArmState.IDLE, "connected"))
+        guard = "" if self.guard is None else self.guard.summary()
+        self._tell(Connection(self.kind, device, ArmState.IDLE, "connected", guard))
         self._actual(pos)
 
     def _read_job(self, adopt: bool) -> None:
@@ -432,9 +463,13 @@ class ArmController:
             # then sends one @STEP; a refused move sends nothing
             pos = self.ops.move_to(q_deg, grip, self.session.speed)
             self.stats.moves += 1
+            self._guard_moved()
         except Exception as exc:
             why = _why(exc)
             refused = getattr(exc, "move", None) is not None
+            guard_why = self._guard_refused(exc)
+            if guard_why is not None:
+                why, refused = guard_why, True
             self._state(ArmState.IDLE if refused else ArmState.ERROR, "" if refused else why)
             if read_first:  # Implement: the status said "implementing": say how it ended
                 what = "not implemented, the move was refused" if refused else "implement failed"
@@ -459,12 +494,15 @@ class ArmController:
         try:
             result = self.ops.run_sequence(wps, speed, progress=step, cancel=self.cancel)
         except Exception as exc:
-            self._state(ArmState.ERROR, _why(exc))
-            self._say(f"the sequence stopped: {_why(exc)}", "error")
+            guard_why = self._guard_refused(exc)
+            if guard_why is None:
+                self._state(ArmState.ERROR, _why(exc))
+            self._say(f"the sequence stopped: {guard_why or _why(exc)}", "error")
             if done is not None:
                 self._post(JobFinished(done, exc))
             return
         self._actual(result.position)
+        self._guard_moved()
         self._state(ArmState.IDLE, "stopped" if result.cancelled else "")
         if done is not None:
             self._post(JobFinished(done, result))

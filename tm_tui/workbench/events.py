@@ -48,9 +48,10 @@ class ArmStateChanged:
 
     state: ArmState
     message: str | None = None
+    guard: str | None = None  # a guard's new status in words (None: keep the old one)
 
     def apply(self, session: Session) -> None:
-        session.set_arm_state(self.state, self.message)
+        session.set_arm_state(self.state, self.message, self.guard)
 
 
 @dataclass(frozen=True)

@@ -138,6 +138,7 @@ class Connection:
     device: str = ""  # pty path or port name
     state: ArmState = ArmState.OFFLINE
     message: str = ""
+    guard: str = ""  # a tm-tui guard's status in a few words ("guarded, held by you"), if any
 
     @property
     def label(self) -> str:
@@ -728,10 +729,17 @@ class Session:
             self._pending.add(SETTINGS)
         self._changed(CONNECTION)
 
-    def set_arm_state(self, state: ArmState, message: str | None = None) -> None:
+    def set_arm_state(
+        self, state: ArmState, message: str | None = None, guard: str | None = None
+    ) -> None:
         c = self._connection
         self.set_connection(
-            replace(c, state=state, message=c.message if message is None else message)
+            replace(
+                c,
+                state=state,
+                message=c.message if message is None else message,
+                guard=c.guard if guard is None else guard,
+            )
         )
 
     def set_actual(self, q_deg: Sequence[float] | None, grip_mm: float = 0.0) -> None:
