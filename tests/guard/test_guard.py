@@ -226,3 +226,18 @@ def _until(predicate, timeout: float = 10.0) -> bool:
             return False
         time.sleep(0.002)
     return True
+
+
+def test_a_move_after_set_waits_for_fresh_counters_and_without_them_is_not_sent(guarded, clients):
+    g = guarded
+    c = clients(RawClient, g.raw_url)
+    assert c.ask(b"@SET\r") == b"1\r"  # the pendant may move the arm from now on
+    g.arm.arm.counters = SAFE  # ... and it did
+    back = terminal_step(relative_steps(HOME, SAFE))
+    assert c.ask(back) == b"1\r" and g.arm.arm.counters == HOME  # checked from where it was
+    canonical = b"@STEP 240," + ",".join(map(str, relative_steps(HOME, SAFE))).encode() + b"\r"
+    assert g.arm.history[-2:] == [b"@READ\r", canonical]
+    g.arm.drop_reply()  # the guard's next read of the counters gets no answer
+    assert c.ask(back) == b"2\r"  # so the move is not sent, and the client is told at once
+    assert g.arm.history[-1] == b"@READ\r" and g.arm.arm.counters == HOME
+    assert verdicts(g, back)[-1].startswith("not sent: no complete reply")

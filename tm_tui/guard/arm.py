@@ -71,6 +71,9 @@ class _Tap:
     def sent(self) -> list[str]:
         return [d.rstrip(b"\r").decode("latin-1") for k, d in self.events if k == "tx"]
 
+    def sent_line(self, line: bytes) -> bool:
+        return any(k == "tx" and d == line for k, d in self.events)
+
     def reply_to(self, line: bytes) -> bytes:
         """The bytes received after the last time ``line`` was sent, up to the next send."""
         start = max(
@@ -142,6 +145,10 @@ class GuardedArm:
             finally:
                 self._tap.stop()
             sent = " ; ".join(self._tap.sent()) or "-"
+            if not self._tap.sent_line(line):
+                # the guard's own read before it failed: the client's line never went out,
+                # so it gets the arm's "not carried out" rather than silence
+                return Outcome(sent, b"2\r", f"not sent: {verdict.removeprefix('sent; ')}")
             return Outcome(sent, self._tap.reply_to(line), verdict)
 
     def _carry_out(self, c: CommandLine) -> str:
