@@ -103,7 +103,8 @@ def test_a_second_client_can_read_but_not_move_while_the_first_holds_the_arm(gua
     # the guard says so to whoever asks (tm-tui does, to show it in its header)
     status = GuardStatus.parse(second.ask(b"@GUARD\r", 2).split(b"\r")[1])
     assert status.holder == first.name and status.you == second.name and status.since
-    assert "held by" in status.refused and status.summary().startswith("guarded, held by")
+    assert "held by" in status.refused
+    assert status.summary().startswith(f"held by {first.name} since ")
     first.close()  # the driver leaves: the arm is free
     assert _until(
         lambda: [first.name, "disconnected; the arm is free"] in [f[1:5:3] for f in g.log_lines()]

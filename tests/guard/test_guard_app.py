@@ -35,11 +35,11 @@ async def test_the_header_says_who_holds_the_arm_and_why_a_move_was_refused(guar
         here = steps_from_joints(PROFILE, (5, 10, -20, 10, 0), 0)
         assert student.ask(f"@STEP 240,{','.join(map(str, here))}\r".encode()) == b"1\r"
         app = TmTuiApp(port=url)
-        async with app.run_test(size=(160, 30)) as pilot:
+        async with app.run_test(size=(100, 30)) as pilot:
             s = app.session
             assert await until(lambda: s.connection.state is ArmState.IDLE), s.message
             await pilot.pause()
-            assert f"guarded, held by {student.name} since" in header(app)
+            assert f"(held by {student.name} since " in header(app)
             await pilot.press("X", "i")  # jog, implement: the guard refuses it
             assert await until(lambda: "the guard refused it" in s.message.text), s.message
             assert f"held by {student.name} since" in s.message.text

@@ -21,7 +21,7 @@ def test_the_status_reply_is_a_status_line_and_one_json_line_without_a_cr_inside
     reply = status.reply()
     assert reply.startswith(b"1\r") and reply.count(b"\r") == 2 and reply.endswith(b"\r")
     assert GuardStatus.parse(reply.split(b"\r")[1]) == status
-    assert status.summary() == "guarded, held by alice (local link) since 14:02:11"
+    assert status.summary() == "held by alice (local link) since 14:02"
     mine = GuardStatus("me", "me")
     assert mine.you_hold and mine.summary() == "guarded, held by you"
     assert GuardStatus("me").summary() == "guarded, free"
@@ -58,5 +58,5 @@ def test_the_console_explains_the_question_and_both_answers():
     d.sent(b"@GUARD\r")
     d.received(b"1\r")
     held = GuardStatus("me", "bob", "09:00:00").reply().split(b"\r")[1]
-    assert d.received(held).text == "the guard: guarded, held by bob since 09:00:00"
+    assert d.received(held).text == "the guard: held by bob since 09:00"
     assert d.sent(b"@READ\r").text == "read the six step counters"  # and on as before

@@ -60,4 +60,4 @@ async def test_a_url_typed_in_the_port_picker_connects_over_rfc2217():
             assert await until(
                 lambda: s.connection.device == server.url and s.connection.state is ArmState.IDLE
             ), s.message
-            assert arm.history[-1].startswith(b"@READ")  # the arm behind the server was read
+            assert b"@READ\r" in arm.history  # the arm behind the server was read

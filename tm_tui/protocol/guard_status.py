@@ -74,13 +74,14 @@ class GuardStatus:
             raise ProtocolError(f"not a guard's status line: {quote(raw)}", raw) from None
 
     def summary(self) -> str:
-        """In a few words, for a header: ``guarded, held by you`` / ``by alice since 14:02``."""
+        """In a few words, for a header: ``guarded, free``, ``guarded, held by you`` or ``held
+        by alice (local link) since 14:02`` (who matters more than the second)."""
         if self.holder is None:
             return "guarded, free"
         if self.you_hold:
             return "guarded, held by you"
-        since = f" since {self.since}" if self.since else ""
-        return f"guarded, held by {self.holder}{since}"
+        since = f" since {self.since[:5]}" if self.since else ""
+        return f"held by {self.holder}{since}"
 
 
 def ask_guard(link, symbol: str = "@") -> GuardStatus | None:

@@ -45,8 +45,6 @@ class SessionHeader(Widget):
         port.append(c.label, "bold")
         if c.kind == "virtual" and c.device:
             port.append(f" {c.device}", "dim")
-        if c.guard:  # a tm-tui guard stands before the arm: who drives it
-            port.append(f" ({c.guard})", "yellow")
         # the arm's state and the live link always show: on a narrow terminal the port
         # gives way first (ellipsis), then the error's words (the error's state still shows)
         state = Text(no_wrap=True)
@@ -65,14 +63,19 @@ class SessionHeader(Widget):
         right.append(" stop  ", "dim")
         right.append("F1", "bold")
         right.append(" help ", "dim")
+        # a tm-tui guard before the arm: who drives it (it keeps its room before the port)
+        guard = Text(f" ({c.guard})" if c.guard else "", "yellow", no_wrap=True)
         width = self.size.width
         room = max(0, width - right.cell_len - tag.cell_len - state.cell_len)
+        if guard.cell_len > room:
+            guard.truncate(room, overflow="ellipsis")
+        room -= guard.cell_len
         if port.cell_len > room:
             port.truncate(room, overflow="ellipsis") if room >= 4 else port.truncate(0)
         room -= port.cell_len
         if error.cell_len > room:
             error.truncate(room, overflow="ellipsis") if room >= 6 else error.truncate(0)
-        left = tag + port + state + error
+        left = tag + port + guard + state + error
         # the keys on the right always show (a terminal narrower still cuts the left)
         left.truncate(max(0, width - right.cell_len), overflow="ellipsis", pad=True)
         return left + right

@@ -518,7 +518,9 @@ class ArmController:
         try:
             report = self.ops.download(wps, speed, progress=step, verify=True)
         except Exception as exc:
-            if _link_fault(exc):  # a refusal (too long, unsafe) leaves the link as it was
+            # a refusal (too long, unsafe; or a guard's, its reason added to exc) leaves the
+            # link as it was
+            if self._guard_refused(exc) is None and _link_fault(exc):
                 self._state(ArmState.ERROR, _why(exc))
             if done is not None:
                 self._post(JobFinished(done, exc))
@@ -533,7 +535,7 @@ class ArmController:
         try:
             pos = self.ops.run_stored()
         except Exception as exc:
-            fault = _link_fault(exc)
+            fault = self._guard_refused(exc) is None and _link_fault(exc)
             self._state(ArmState.ERROR if fault else ArmState.IDLE, _why(exc) if fault else "")
             if done is not None:
                 self._post(JobFinished(done, exc))
