@@ -242,3 +242,22 @@ def test_a_move_after_set_waits_for_fresh_counters_and_without_them_is_not_sent(
     assert c.ask(back) == b"2\r"  # so the move is not sent, and the client is told at once
     assert g.arm.history[-1] == b"@READ\r" and g.arm.arm.counters == HOME
     assert verdicts(g, back)[-1].startswith("not sent: no complete reply")
+
+
+@pytest.mark.parametrize("scheme", ["rfc2217", "socket"])
+def test_tm_tui_refused_at_connect_hears_that_the_allow_list_may_be_why(tmp_path, scheme):
+    from tm_tui.protocol.errors import LinkError
+
+    arm, guard, log = start(tmp_path, allow=["10.1.2.0/24"])
+    links = []
+    try:
+        url = next(u for u in guard.urls if u.startswith(scheme))
+        with pytest.raises(LinkError, match="not on its --allow list"):
+            links.append(Link.open(url + ("?timeout=1" if scheme == "rfc2217" else "")))
+            links[0].transact(b"@READ\r", expect_lines=2, timeout=5)  # raw: at the first line
+        assert arm.history == [b"@READ\r"]  # the guard's own
+    finally:
+        for link in links:
+            link.close()
+        guard.close()
+        arm.close()

@@ -134,6 +134,13 @@ def _network_open_error(url: str, text: str, cause: BaseException | None) -> Lin
             f"on that port? Another client may also be holding it.",
             url,
         )
+    if "closed the connection as it opened" in text:
+        return LinkError(
+            f"the server at {where} closed the connection as soon as it opened: a tm-tui guard "
+            f"does so to a machine not on its --allow list, a device server when another "
+            f"client holds the port",
+            url,
+        )
     if "does not seem to support RFC2217" in text:
         return LinkError(
             f"the server at {where} does not speak RFC 2217 (it did not answer the telnet "
@@ -507,6 +514,14 @@ class Link:
     def _disconnected(self, exc: BaseException) -> LinkError:
         if self._closing:
             return LinkDisconnectedError(f"the link to {self.url} was closed", self.url)
+        if is_network_url(self.url):
+            return LinkDisconnectedError(
+                f"the server at {host_port(self.url)} closed the connection ({exc}): a tm-tui "
+                f"guard does so at once to a machine not on its --allow list; otherwise the "
+                f"server, or the arm behind it, stopped. Reconnect, then calibrate again if the "
+                f"arm lost power.",
+                self.url,
+            )
         return LinkDisconnectedError(
             f"lost the connection to {self.url} ({exc}): was the cable or USB adapter unplugged "
             f"or the arm switched off? Reconnect, then calibrate again if the arm lost power.",

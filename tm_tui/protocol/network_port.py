@@ -43,10 +43,26 @@ class Rfc2217Port(rfc2217.Serial):
             self._rtscts,
         )
 
+    _closed_by_server = False
+
     def open(self) -> None:
         self._negotiated = None
         self._lost = False
-        super().open()
+        self._closed_by_server = False
+        try:
+            super().open()
+        except (serial.SerialException, OSError) as exc:
+            hung_up = isinstance(exc, BrokenPipeError | ConnectionResetError)
+            if hung_up or self._closed_by_server:  # not another protocol: the server hung up
+                raise serial.SerialException(
+                    "the server closed the connection as it opened"
+                ) from None
+            raise
+
+    def _telnet_read_loop(self) -> None:
+        super()._telnet_read_loop()
+        if self.is_open:  # the loop ends on its own only when the server hangs up
+            self._closed_by_server = True
 
     def _reconfigure_port(self) -> None:
         settings = self._line_settings()
