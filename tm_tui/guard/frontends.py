@@ -278,7 +278,13 @@ class LocalLink:
         self.device = os.ttyname(slave)
         try:
             if group is not None:
-                os.chown(self.device, -1, grp.getgrnam(group).gr_gid)
+                try:
+                    os.chown(self.device, -1, grp.getgrnam(group).gr_gid)
+                except PermissionError:
+                    raise PermissionError(
+                        f"cannot hand {self.device} to the group {group!r}: run the guard as a "
+                        f"member of that group, or as root"
+                    ) from None
             os.chmod(self.device, 0o660 if group is not None else 0o600)
             self.path = Path(path)
             if self.path.is_symlink():
