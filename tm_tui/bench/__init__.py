@@ -1,4 +1,6 @@
-"""Benchmarks for ``tm-tui bench``. Each module here has ``run(quick: bool) -> list[Figure]``.
+"""Benchmarks for ``tm-tui bench``. Each module here has ``run(quick: bool) -> list[Figure]``
+(a suite that takes more options lists them in ``OPTIONS``); a module whose name starts with
+``_`` is a helper the suites share, not a suite.
 
 Figures are printed, never asserted by tests: wall-clock times vary with the machine.
 """
@@ -19,6 +21,8 @@ class Figure:
     target: float | None = None
     higher_is_better: bool = False
     skipped: str = ""  # why it could not be measured here (the value is then NaN)
+    low: float | None = None  # the range of the samples the value is the median of
+    high: float | None = None
 
     @property
     def meets_target(self) -> bool | None:
@@ -31,6 +35,13 @@ class Figure:
         if self.target is None:
             return ""
         return f"{'>=' if self.higher_is_better else '<='} {number_text(self.target)} {self.unit}"
+
+    @property
+    def range_text(self) -> str:
+        """``(low-high)`` of the samples behind the median, "" when there is no range."""
+        if self.low is None or self.high is None or self.low == self.high or self.skipped:
+            return ""
+        return f"({number_text(self.low)}-{number_text(self.high)})"
 
 
 def number_text(value: float) -> str:

@@ -113,3 +113,14 @@ def baud(text: str) -> int:
             f"(a TeachMover: 110 to 9600), got {text}"
         )
     return value
+
+
+def count(text: str) -> int:
+    """A whole number above zero (how many sessions)."""
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a whole number, got {text!r}") from None
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"must be 1 or more, got {text}")
+    return value
