@@ -3,7 +3,7 @@
 import argparse
 import math
 
-from tm_tui.bench import ui
+from tm_tui.bench import _pty, ui
 
 
 async def test_headless_figures_are_measured():
@@ -44,7 +44,7 @@ def test_the_pty_figures_say_why_they_are_skipped_on_windows(monkeypatch, capsys
     from tm_tui.commands import bench as command
 
     with monkeypatch.context() as m:
-        m.setattr(ui.os, "name", "nt")
+        m.setattr(_pty.os, "name", "nt")
         why = ui.pty_missing()
     assert "Windows" in why
     # the table shows the reason where the value would be, and never a miss

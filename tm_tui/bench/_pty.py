@@ -72,7 +72,8 @@ class Link:
 class PtyProcess:
     """``argv`` started in a ``cols`` x ``rows`` pty with ``env`` added, timed like a user sees
     it: when the process started, when its first frame was drawn (the marker file the app
-    writes, see FIRST_FRAME_ENV), every byte it wrote and when each frame ended."""
+    writes, see FIRST_FRAME_ENV), every byte it wrote and when each frame ended; with
+    ``record``, what it wrote is kept in ``output`` (for a test to read the screen)."""
 
     def __init__(
         self,
@@ -82,6 +83,7 @@ class PtyProcess:
         rows: int = 24,
         env: dict[str, str | None] | None = None,
         link: Link | None = None,
+        record: bool = False,
     ) -> None:
         import fcntl
         import struct
@@ -110,6 +112,7 @@ class PtyProcess:
         self.last_read = float("nan")
         self.in_frame = False  # a frame has started and not ended yet
         self._tail = b""  # the end of the last read: a marker may be cut between two reads
+        self.output: bytearray | None = bytearray() if record else None
         self.started = time.monotonic()
         self.proc = subprocess.Popen(
             list(argv),
@@ -145,6 +148,8 @@ class PtyProcess:
             self.link.took(len(data))
         self.bytes += len(data)
         self.last_read = now
+        if self.output is not None:
+            self.output += data
         seen = self._tail + data
         if SYNC_QUERY in seen and SYNC_QUERY not in self._tail:
             os.write(self.fd, SYNC_SUPPORTED)

@@ -12,10 +12,12 @@ of the slow link row; ``sessions`` (``--sessions``) the size of the classroom.
 
 from __future__ import annotations
 
+import os
 import random
 import statistics
 import subprocess
 import sys
+import tempfile
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -51,12 +53,28 @@ class Apps:
 
     def env(self, truecolor: bool = False) -> dict[str, str | None]:
         # this interpreter runs this checkout (also from an installed copy); another one runs
-        # its own: then nothing of this checkout may be on its path
-        own = Path(self.python).resolve() == Path(sys.executable).resolve()
+        # its own: then nothing of this checkout may be on its path. Paths, not the binaries
+        # they link to, tell them apart: every venv's python links to the same binary.
+        own = os.path.abspath(self.python) == os.path.abspath(sys.executable)
         env: dict[str, str | None] = {"PYTHONPATH": str(ROOT) if own else None}
         if truecolor:
             env["COLORTERM"] = "truecolor"
         return env
+
+
+def app_home(python: str) -> str:
+    """The folder of the tm_tui package that ``python -m tm_tui`` runs (what is measured)."""
+    code = "import tm_tui, os; print(os.path.dirname(os.path.dirname(tm_tui.__file__)))"
+    env = Apps(python).env()
+    done = subprocess.run(
+        [python, "-c", code],
+        capture_output=True,
+        text=True,
+        timeout=60,
+        cwd=tempfile.gettempdir(),  # not this folder: it may hold a tm_tui of its own
+        env={k: v for k, v in {**os.environ, **env}.items() if v is not None},
+    )
+    return done.stdout.strip() or "?"
 
 
 def python_problem(python: str) -> str:
@@ -65,7 +83,11 @@ def python_problem(python: str) -> str:
         return f"no such interpreter: {python}"
     try:
         done = subprocess.run(
-            [python, "-c", "import tm_tui, textual"], capture_output=True, text=True, timeout=60
+            [python, "-c", "import tm_tui, textual"],
+            capture_output=True,
+            text=True,
+            timeout=60,
+            cwd=tempfile.gettempdir(),  # the interpreter's own tm_tui, not one in this folder
         )
     except OSError as exc:
         return f"{python} does not run: {exc.strerror}"
@@ -104,12 +126,15 @@ def run(
     program = str(EXAMPLE) if EXAMPLE.is_file() else None
 
     # the two apps started in turn, so that the machine's load weighs on both alike
+    _say(f"the app of {app_home(apps.python)} (with {apps.python}) beside the minimal app")
     small, small_min, big, big_min = [], [], [], []
-    for _ in range(starts):
+    for i in range(starts):
+        _say(f"start {i + 1} of {starts} of each app at 80x24 and 160x50")
         small_min.append(_minimal(apps, 80, 24, keys))
         small.append(_tm_tui(apps, 80, 24, keys, program, animate_s, tabs=True))
         big_min.append(_minimal(apps, 160, 50, keys))
         big.append(_tm_tui(apps, 160, 50, keys, program, animate_s, tabs=True))
+    _say("truecolor")
     true = _tm_tui(apps, 80, 24, keys, program, animate_s, tabs=False, truecolor=True)
 
     figures = [
@@ -121,9 +146,19 @@ def run(
         *_memory(small, small_min, big),
     ]
     n = sessions or (3 if quick else 30)
-    figures += _classroom(apps, n, jogging=min(5, n), keys_each=3 if quick else 20)
-    figures.append(_slow_link(apps, link_kbps, keys=10 if quick else 40))
+    jogging = min(5, n)
+    _say(f"{n} sessions started at once, {jogging} of them jogging")
+    room = classroom(apps, n, jogging, keys_each=3 if quick else 20)
+    figures += _classroom_figures(n, jogging, room)
+    keys_on_link = 10 if quick else 40
+    _say(f"{keys_on_link} jog keys on a {link_kbps:g} kbit/s link")
+    figures.append(_slow_link(apps, link_kbps, keys=keys_on_link))
     return figures
+
+
+def _say(what: str) -> None:
+    """Progress on stderr: the run takes minutes, and stdout is the table (or the JSON)."""
+    print(f"bench terminal: {what} ...", file=sys.stderr, flush=True)
 
 
 # -- one start of each app ---------------------------------------------------------------------
@@ -189,10 +224,18 @@ def _animate(p: PtyProcess, seconds: float, visit: Visit) -> None:
 # -- the classroom and the slow link -----------------------------------------------------------
 
 
-def _classroom(apps: Apps, n: int, jogging: int, keys_each: int) -> list[Figure]:
-    """``n`` sessions started at once (a class arriving): when each drew its first frame; then
-    ``jogging`` of them jog, each key after the last one's screen and a moment to look at it,
-    the others idle: key press to updated screen."""
+@dataclass
+class Classroom:
+    """``first_frames``: each session's start to first frame (s) from the moment they all
+    started; ``key_s``: each jog key's key press to updated screen (s; NaN: nothing drawn)."""
+
+    first_frames: list[float]
+    key_s: list[float]
+
+
+def classroom(apps: Apps, n: int, jogging: int, keys_each: int) -> Classroom:
+    """``n`` sessions started at once (a class arriving), then ``jogging`` of them jog, each
+    key after the last one's screen and a moment to look at it, while the others idle."""
     procs: list[PtyProcess] = []
     try:
         t0 = time.monotonic()
@@ -200,16 +243,20 @@ def _classroom(apps: Apps, n: int, jogging: int, keys_each: int) -> list[Figure]
             procs.append(PtyProcess(apps.tm_tui(), env=apps.env()))
         firsts = _first_frames(procs, t0)
         _settle_all(procs, 1.0)
-        latencies = _jog_together(procs, procs[:jogging], keys_each)
+        return Classroom(firsts, _jog_together(procs, procs[:jogging], keys_each))
     finally:
         for p in procs:
             p.close()
-    done = [s for s in latencies if s == s]
+
+
+def _classroom_figures(n: int, jogging: int, room: Classroom) -> list[Figure]:
+    done = [s for s in room.key_s if s == s]
     where = f"{n} sessions, {jogging} jogging"
+    firsts = room.first_frames
     return [
         _sample_figure(f"{where}: key to screen, median", [s * 1e3 for s in done], "ms", 50),
         Figure(f"{where}: key to screen, worst", max(done, default=NAN) * 1e3, "ms", 150),
-        Figure(f"{where}: keys that drew nothing in 10 s", len(latencies) - len(done), "keys", 0),
+        Figure(f"{where}: keys that drew nothing in 10 s", len(room.key_s) - len(done), "keys", 0),
         Figure(f"{n} sessions started at once: last first frame", max(firsts), "s", 6),
         _sample_figure(f"{n} sessions started at once: first frame, median", firsts, "s"),
     ]

@@ -4,21 +4,19 @@ frame, resident memory and idle CPU of a real ``tm-tui`` in a pseudo-terminal.
 The app is driven through its public names only (the session, the panes' views, Textual's
 public API), so a refactor inside the UI does not break the benchmark. The pseudo-terminal
 figures need POSIX (``pty``, ``termios``, ``/proc``): elsewhere (Windows) they are reported as
-skipped, and the modules that only POSIX has are imported only where they are used.
+skipped. The pty driver is the one the terminal suite uses (``_pty``).
 """
 
 from __future__ import annotations
 
 import asyncio
-import os
 import statistics
-import subprocess
 import sys
-import tempfile
 import time
 from pathlib import Path
 
 from tm_tui.bench import Figure, median_time
+from tm_tui.bench._pty import PtyProcess, pty_missing
 
 # Each tab and the key that shows it, as an xterm sends it: idle CPU is measured on every tab
 # in turn (a focused text box, a chart or a log can each keep a timer alive on its own tab).
@@ -38,15 +36,6 @@ def run(quick: bool = False) -> list[Figure]:
     else:
         figures += _real_terminal(quick)
     return figures
-
-
-def pty_missing() -> str:
-    """Why the pseudo-terminal figures cannot be measured here ("" when they can)."""
-    if os.name != "posix":
-        return "needs a POSIX pseudo-terminal (not on Windows)"
-    if not Path("/proc/self/stat").is_file():
-        return "needs /proc for memory and CPU (Linux)"
-    return ""
 
 
 async def _headless(quick: bool) -> list[Figure]:
@@ -143,93 +132,20 @@ def _one_start(
 ) -> tuple[float, float, dict[str, float] | None]:
     """Start to first frame (s), resident memory (MB) and, if ``measure_idle``, the CPU (%) of
     ``idle_seconds`` left alone on each tab, by tab name. POSIX only (see ``pty_missing``)."""
-    import fcntl
-    import pty
-    import struct
-    import termios
-
-    from tm_tui.ui.app import FIRST_FRAME_ENV
-
     root = Path(__file__).resolve().parents[2]
-    with tempfile.TemporaryDirectory() as tmp:
-        marker = Path(tmp) / "first-frame"
-        env = dict(os.environ, TERM="xterm-256color", COLUMNS="120", LINES="40")
-        env[FIRST_FRAME_ENV] = str(marker)
-        env["PYTHONPATH"] = str(root) + os.pathsep + env.get("PYTHONPATH", "")
-        master, slave = pty.openpty()
-        fcntl.ioctl(slave, termios.TIOCSWINSZ, struct.pack("HHHH", 40, 120, 0, 0))
-        t0 = time.monotonic()
-        proc = subprocess.Popen(
-            [sys.executable, "-m", "tm_tui"],
-            stdin=slave,
-            stdout=slave,
-            stderr=slave,
-            env=env,
-            cwd=root,
-            start_new_session=True,
-        )
-        os.close(slave)
-        try:
-            first = _wait_for_marker(master, marker, proc, 20.0)
-            first_s = first - t0
-            # let the virtual arm connect and the screen settle, then look at the process
-            _drain(master, 1.5)
-            rss = _rss_mb(proc.pid)
-            cpu = None
-            if measure_idle:
-                cpu = {}
-                for tab, key in TABS:
-                    os.write(master, key)
-                    _drain(master, 0.5)  # the tab is drawn and its focus has moved
-                    a = _cpu_seconds(proc.pid)
-                    _drain(master, idle_seconds)
-                    cpu[tab] = (_cpu_seconds(proc.pid) - a) / idle_seconds * 100
-                os.write(master, TABS[0][1])  # back to Command, where q quits
-                _drain(master, 0.5)
-            os.write(master, b"q")
-            _drain(master, 0.5)
-            proc.wait(timeout=5)
-        finally:
-            if proc.poll() is None:
-                proc.kill()
-                proc.wait()
-            os.close(master)
+    argv = [sys.executable, "-m", "tm_tui"]
+    with PtyProcess(argv, cols=120, rows=40, env={"PYTHONPATH": str(root)}) as p:
+        first_s = p.wait_first_frame(timeout=20.0)
+        # let the virtual arm connect and the screen settle, then look at the process
+        p.read_for(1.5)
+        rss = p.rss_mb()
+        cpu = None
+        if measure_idle:
+            cpu = {}
+            for tab, key in TABS:
+                p.write(key)
+                p.read_for(0.5)  # the tab is drawn and its focus has moved
+                a = p.cpu_seconds()
+                p.read_for(idle_seconds)
+                cpu[tab] = (p.cpu_seconds() - a) / idle_seconds * 100
     return first_s, rss, cpu
-
-
-def _drain(fd: int, seconds: float) -> None:
-    """Read (and drop) what the app writes for ``seconds``, as a terminal would."""
-    import select
-
-    end = time.monotonic() + seconds
-    while (left := end - time.monotonic()) > 0:
-        r, _, _ = select.select([fd], [], [], left)
-        if r:
-            try:
-                os.read(fd, 65536)
-            except OSError:
-                return
-
-
-def _wait_for_marker(fd: int, marker: Path, proc, timeout: float) -> float:
-    end = time.monotonic() + timeout
-    while time.monotonic() < end:
-        _drain(fd, 0.01)
-        if marker.exists() and marker.read_text().strip():
-            return float(marker.read_text())
-        if proc.poll() is not None:
-            raise RuntimeError(f"tm-tui exited early with code {proc.returncode}")
-    raise RuntimeError("tm-tui drew no first frame within 20 s")
-
-
-def _rss_mb(pid: int) -> float:
-    for line in Path(f"/proc/{pid}/status").read_text().splitlines():
-        if line.startswith("VmRSS:"):
-            return int(line.split()[1]) / 1024
-    return float("nan")
-
-
-def _cpu_seconds(pid: int) -> float:
-    fields = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()
-    ticks = os.sysconf("SC_CLK_TCK")
-    return (int(fields[11]) + int(fields[12])) / ticks  # utime + stime
