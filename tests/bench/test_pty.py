@@ -42,11 +42,11 @@ def test_the_minimal_app_draws_its_first_frame_and_answers_a_key(tmp_path):
         screen = Screen(80, 24)
         screen.feed(bytes(p.output))
         assert "x 200.0 mm" in screen.text()
-        seconds, n = p.press(b"x")
-        screen.feed(bytes(p.output[-n:]))
+        out = p.press(b"x")
+        screen.feed(bytes(p.output[-out.bytes :]))
         # the key's output ends in a whole frame (the driver said the terminal synchronises)
-        assert seconds == seconds and n > 0 and not p.in_frame
-        assert _pty.FRAME_END in p.output[-n:]
+        assert out.seconds == out.seconds and out.frames >= 1 and not p.in_frame
+        assert _pty.FRAME_END in p.output[-out.bytes :]
         assert "x 200.5 mm" in screen.text()
 
 
@@ -54,8 +54,9 @@ def test_tm_tui_answers_a_jog_key_with_one_complete_output():
     with PtyProcess(Apps().tm_tui(), cols=80, rows=24) as p:
         p.wait_first_frame(timeout=30)
         p.settle(0.5)
-        seconds, n = p.press(b"x")
-        assert seconds == seconds and n > 0 and not p.in_frame
+        out = p.press(b"x")
+        assert out.seconds >= out.first_frame_s and out.bytes > 0 and out.frames >= 1
+        assert not p.in_frame
 
 
 def test_another_interpreter_runs_its_own_checkout(monkeypatch, tmp_path):

@@ -23,6 +23,8 @@ ROWS = [
     ("key to screen, 80x24: tm-tui median", "ms", False),
     ("key to screen, 80x24: minimal app", "ms", False),
     ("key to screen, 80x24: ratio to minimal", "x", True),
+    ("key to its first frame, 80x24: tm-tui", "ms", False),  # where the time goes
+    ("frames per jog key, 80x24: tm-tui", "frames", False),
     ("key to screen, 160x50: tm-tui median", "ms", False),
     ("key to screen, 160x50: minimal app", "ms", False),
     ("key to screen, 160x50: ratio to minimal", "x", True),

@@ -23,6 +23,7 @@ import tempfile
 import time
 from collections.abc import Iterable, Sequence
 from pathlib import Path
+from typing import NamedTuple
 
 # the app's own start-up marker (tm_tui.ui.app.FIRST_FRAME_ENV; a test checks they agree): it
 # is a plain name here so that timing another checkout's app never imports this one's UI
@@ -67,6 +68,16 @@ class Link:
     def wait(self, now: float) -> float:
         """Seconds until the next window opens."""
         return max(0.0, self._window_end - now)
+
+
+class KeyOutput(NamedTuple):
+    """What a key made the app write: ``seconds`` from the key to the end of its last frame
+    (NaN: nothing drawn), ``bytes``, ``frames``, and ``first_frame_s`` to the end of its first."""
+
+    seconds: float
+    bytes: int
+    frames: int
+    first_frame_s: float
 
 
 class PtyProcess:
@@ -220,20 +231,28 @@ class PtyProcess:
         os.write(self.fd, keys)
         return t
 
-    def press(self, key: bytes, gap: float = 0.2, timeout: float = 10.0) -> tuple[float, int]:
-        """Send ``key`` to a settled screen; (seconds until the output for it is complete,
-        bytes written for it). NaN seconds if it drew nothing within ``timeout``."""
+    def press(self, key: bytes, gap: float = 0.2, timeout: float = 10.0) -> KeyOutput:
+        """Send ``key`` to a settled screen and read until the output for it is complete (a
+        frame has ended, none is half-written, nothing more for ``gap`` s)."""
         self.settle(gap)
         frames, before = self.frames, self.bytes
         sent = self.write(key)
+        first = float("nan")
         end = sent + timeout
         while time.monotonic() < end:
-            if self.frames > frames and self.settle(gap, timeout=end - time.monotonic()):
-                break
+            if self.frames > frames:
+                if first != first:
+                    first = self.last_frame_end - sent
+                if self.settle(gap, timeout=end - time.monotonic()):
+                    break
             read_all([self], 0.05, stop_on_data=True)
-        if self.frames == frames:
-            return float("nan"), self.bytes - before
-        return self.last_frame_end - sent, self.bytes - before
+        drawn = self.frames > frames
+        return KeyOutput(
+            seconds=self.last_frame_end - sent if drawn else float("nan"),
+            bytes=self.bytes - before,
+            frames=self.frames - frames,
+            first_frame_s=first,
+        )
 
     # -- the process, as /proc sees it -----------------------------------------------------
 

@@ -103,6 +103,8 @@ class Visit:
     first_frame_s: float = NAN
     key_s: list[float] = field(default_factory=list)
     key_bytes: list[int] = field(default_factory=list)
+    key_frames: list[int] = field(default_factory=list)  # frames the app drew for each key
+    key_first_s: list[float] = field(default_factory=list)  # the key to its first frame's end
     tabs_mb: float = NAN
     animating_bytes_s: float = NAN
     animating_cpu: float = NAN
@@ -127,10 +129,11 @@ def run(
 
     # the two apps started in turn, so that the machine's load weighs on both alike
     _say(f"the app of {app_home(apps.python)} (with {apps.python}) beside the minimal app")
-    small, small_min, big, big_min = [], [], [], []
+    small, small_min, big, big_min, plain = [], [], [], [], []
     for i in range(starts):
         _say(f"start {i + 1} of {starts} of each app at 80x24 and 160x50")
         small_min.append(_minimal(apps, 80, 24, keys))
+        plain.append(_start(apps))
         small.append(_tm_tui(apps, 80, 24, keys, program, animate_s, tabs=True))
         big_min.append(_minimal(apps, 160, 50, keys))
         big.append(_tm_tui(apps, 160, 50, keys, program, animate_s, tabs=True))
@@ -142,7 +145,7 @@ def run(
         *_animating(small, true, big, program),
         *_latency("80x24", small, small_min, 1.8),
         *_latency("160x50", big, big_min, 2.0),
-        *_first_frame(small, small_min),
+        *_first_frame(plain, small_min),
         *_memory(small, small_min, big),
     ]
     n = sessions or (3 if quick else 30)
@@ -170,6 +173,12 @@ def _minimal(apps: Apps, cols: int, rows: int, keys: int) -> Visit:
         _jog(p, keys, visit)
         visit.tabs_mb = p.rss_mb()  # it has no tabs: its memory once it has drawn and jogged
     return visit
+
+
+def _start(apps: Apps) -> Visit:
+    """``tm-tui`` as a student starts it, no file given: its first frame at 80x24."""
+    with PtyProcess(apps.tm_tui(), env=apps.env()) as p:
+        return Visit(first_frame_s=p.wait_first_frame())
 
 
 def _tm_tui(
@@ -201,9 +210,11 @@ def _tm_tui(
 def _jog(p: PtyProcess, keys: int, visit: Visit) -> None:
     p.press(JOG[1])  # the first jog warms the caches up (and a later one undoes it)
     for i in range(keys):
-        seconds, n = p.press(JOG[i % 2], GAP_S)
-        visit.key_s.append(seconds)
-        visit.key_bytes.append(n)
+        out = p.press(JOG[i % 2], GAP_S)
+        visit.key_s.append(out.seconds)
+        visit.key_bytes.append(out.bytes)
+        visit.key_frames.append(out.frames)
+        visit.key_first_s.append(out.first_frame_s)
 
 
 def _animate(p: PtyProcess, seconds: float, visit: Visit) -> None:
@@ -361,14 +372,20 @@ def _animating(
 def _latency(size: str, app: list[Visit], minimal: list[Visit], ratio: float) -> list[Figure]:
     ms = [s * 1e3 for s in _all(app, "key_s")]
     base = [s * 1e3 for s in _all(minimal, "key_s")]
+    # where the time goes: the first frame a key draws, and how many it draws
+    first = [s * 1e3 for s in _all(app, "key_first_s")]
+    frames = _all(app, "key_frames")
     return [
         _sample_figure(f"key to screen, {size}: tm-tui median", ms, "ms"),
         _sample_figure(f"key to screen, {size}: minimal app", base, "ms"),
         _ratio_figure(f"key to screen, {size}: ratio to minimal", ms, base, ratio),
+        _sample_figure(f"key to its first frame, {size}: tm-tui", first, "ms"),
+        _sample_figure(f"frames per jog key, {size}: tm-tui", frames, "frames"),
     ]
 
 
 def _first_frame(app: list[Visit], minimal: list[Visit]) -> list[Figure]:
+    """tm-tui started with no file (the other starts open the example, to animate it)."""
     ms = [v.first_frame_s * 1e3 for v in app]
     base = [v.first_frame_s * 1e3 for v in minimal]
     return [
