@@ -3,6 +3,7 @@ beside its goal, with the minimal app's figures and the ratios (the values thems
 people: they depend on the machine and are never asserted)."""
 
 import re
+import sys
 
 import pytest
 
@@ -101,3 +102,21 @@ def test_a_bad_option_value_is_refused_with_the_usage_line(args, says):
 def test_a_terminal_option_without_the_terminal_suite_is_refused_not_ignored():
     out = tm("bench", "--only", "kinematics", "--sessions", "3", ok=(2,))
     assert "--sessions is for the terminal suite: add --only terminal" in error_line(out)
+
+
+@needs_pty
+def test_an_app_that_fails_to_start_is_reported_with_its_last_words_not_a_traceback(tmp_path):
+    # another checkout whose app cannot start (say, a half-done edit): an interpreter that runs
+    # anything but `-m tm_tui`, which fails the way a broken import does
+    python = tmp_path / "python"
+    python.write_text(
+        "#!/bin/sh\n"
+        'if [ "$1" = "-m" ]; then echo "ImportError: cannot import name Pane" >&2; exit 1; fi\n'
+        f'exec {sys.executable} "$@"\n'
+    )
+    python.chmod(0o755)
+    out = tm("bench", "--only", "terminal", "--quick", "--python", python, ok=(1,))
+    assert "Traceback" not in out.stderr
+    last = out.stderr.strip().splitlines()[-1]
+    assert last.startswith("tm-tui bench: terminal: ") and "exited with code 1" in last
+    assert "ImportError: cannot import name Pane" in last

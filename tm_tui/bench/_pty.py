@@ -16,6 +16,7 @@ they are used, so ``tm-tui bench`` still loads on Windows and says why the figur
 from __future__ import annotations
 
 import os
+import re
 import select
 import signal
 import subprocess
@@ -33,6 +34,14 @@ SYNC_SUPPORTED = b"\x1b[?2026;2$y"  # "reset, can be set": the terminal supports
 FRAME_START = b"\x1b[?2026h"
 FRAME_END = b"\x1b[?2026l"
 READ_SIZE = 65536
+LAST_OUTPUT = 4096  # bytes kept of what the program wrote last: its traceback, if it fails
+# a CSI or OSC sequence, or another two-character escape: removed to show the text of a failure
+_ESCAPES = re.compile(rb"\x1b(?:\[[0-?]*[ -/]*[@-~]|\][^\x07\x1b]*(?:\x07|\x1b\\)?|.)", re.S)
+
+
+class AppFailed(RuntimeError):
+    """The program under test exited or drew nothing: the message says which, and ends with
+    the last lines it wrote (a traceback, say)."""
 
 
 def pty_missing() -> str:
@@ -124,6 +133,7 @@ class PtyProcess:
         self.in_frame = False  # a frame has started and not ended yet
         self._tail = b""  # the end of the last read: a marker may be cut between two reads
         self.output: bytearray | None = bytearray() if record else None
+        self._last = bytearray()
         self.started = time.monotonic()
         self.proc = subprocess.Popen(
             list(argv),
@@ -161,6 +171,7 @@ class PtyProcess:
         self.last_read = now
         if self.output is not None:
             self.output += data
+        self._last = (self._last + data)[-LAST_OUTPUT:]
         seen = self._tail + data
         if SYNC_QUERY in seen and SYNC_QUERY not in self._tail:
             os.write(self.fd, SYNC_SUPPORTED)
@@ -203,8 +214,18 @@ class PtyProcess:
             if t is not None:
                 return t
             if self.proc.poll() is not None:
-                raise RuntimeError(f"{self.name} exited early with code {self.proc.returncode}")
-        raise RuntimeError(f"{self.name} drew no first frame within {timeout:.0f} s")
+                read_all([self], 0.2)  # what it wrote last
+                raise AppFailed(
+                    f"{self.name} exited with code {self.proc.returncode} before its first"
+                    f" frame{self.last_lines()}"
+                )
+        raise AppFailed(f"{self.name} drew no first frame within {timeout:.0f} s")
+
+    def last_lines(self, n: int = 6) -> str:
+        """The last ``n`` lines of text the program wrote (escapes removed), after ": "."""
+        text = _ESCAPES.sub(b"", bytes(self._last)).decode("utf-8", "replace")
+        lines = [ln.rstrip() for ln in text.replace("\r", "\n").splitlines() if ln.strip()]
+        return (": " + " | ".join(lines[-n:])) if lines else ""
 
     def first_frame(self) -> float | None:
         """Seconds from the start to the first frame (None while there is none)."""

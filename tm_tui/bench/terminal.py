@@ -23,7 +23,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from tm_tui.bench import Figure
-from tm_tui.bench._pty import Link, PtyProcess, pty_missing, read_all
+from tm_tui.bench._pty import AppFailed, Link, PtyProcess, pty_missing, read_all
 
 OPTIONS = ("link_kbps", "sessions", "python")
 ROOT = Path(__file__).resolve().parents[2]
@@ -283,7 +283,7 @@ def _first_frames(procs: list[PtyProcess], t0: float, timeout: float = 120.0) ->
             if i not in firsts and at is not None:
                 firsts[i] = at - t0
     if len(firsts) < len(procs):
-        raise RuntimeError(f"{len(procs) - len(firsts)} sessions drew no first frame")
+        raise AppFailed(f"{len(procs) - len(firsts)} of {len(procs)} sessions drew no first frame")
     return list(firsts.values())
 
 

@@ -10,7 +10,7 @@ import sys
 
 from tm_tui.commands.arguments import count, file_name, positive
 from tm_tui.commands.common import fail_usage
-from tm_tui.exit_codes import EXIT_OK
+from tm_tui.exit_codes import EXIT_FAILED, EXIT_OK
 
 ORDER = 90
 GLOBAL_OPTIONS: dict[str, str | None] = {}  # the figures are of the built-in TeachMover
@@ -82,11 +82,17 @@ def run(args: argparse.Namespace) -> int:
         problem = python_problem(given["python"])
         if problem:
             return fail_usage(f"--python: {problem}")
+    from tm_tui.bench._pty import AppFailed
+
     rows = []
     for name, module in modules.items():
         options = {o: v for o, v in given.items() if o in getattr(module, "OPTIONS", ())}
-        for fig in module.run(quick=args.quick, **options):
-            rows.append((name, fig))
+        try:
+            figures = module.run(quick=args.quick, **options)
+        except AppFailed as exc:  # the app under test failed: say how, not where in the bench
+            print(f"tm-tui bench: {name}: {exc}", file=sys.stderr)
+            return EXIT_FAILED
+        rows += [(name, fig) for fig in figures]
     if args.json:
         json.dump(
             [
