@@ -120,3 +120,12 @@ def test_an_app_that_fails_to_start_is_reported_with_its_last_words_not_a_traceb
     last = out.stderr.strip().splitlines()[-1]
     assert last.startswith("tm-tui bench: terminal: ") and "exited with code 1" in last
     assert "ImportError: cannot import name Pane" in last
+
+
+def test_without_a_pty_the_suite_says_why_and_starts_nothing(monkeypatch):
+    from tm_tui.bench import terminal
+
+    monkeypatch.setattr(_pty.os, "name", "nt")
+    monkeypatch.setattr(terminal, "PtyProcess", None)  # nothing may be started
+    [figure] = terminal.run(quick=True)
+    assert "Windows" in figure.skipped and figure.meets_target is None
