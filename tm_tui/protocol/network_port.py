@@ -13,6 +13,11 @@ pyserial's RFC 2217 client has two traps for a program like ours:
 
 Its read also returns ``b""`` when the server closes the connection, which reads as a timeout;
 ``Rfc2217Port.read`` raises instead, so the link reports a lost connection at once.
+
+And opening sets DTR and RTS, waiting up to 3 s for each to be acknowledged, then fails
+("timeout while waiting for option 'control'"). ser2net in front of a pseudo-terminal, and some
+device servers, never acknowledge them. The TeachMover uses only TX, RX and ground, so
+``Rfc2217Port`` waits a moment for the acknowledgement and goes on without it.
 """
 
 from __future__ import annotations
@@ -49,6 +54,7 @@ class Rfc2217Port(rfc2217.Serial):
         self._negotiated = None
         self._lost = False
         self._closed_by_server = False
+        self._control_unanswered = False
         try:
             super().open()
         except (serial.SerialException, OSError) as exc:
@@ -63,6 +69,22 @@ class Rfc2217Port(rfc2217.Serial):
         super()._telnet_read_loop()
         if self.is_open:  # the loop ends on its own only when the server hangs up
             self._closed_by_server = True
+
+    CONTROL_WAIT_S = 0.5  # a server that answers at all answers well within this
+
+    def rfc2217_set_control(self, value: bytes) -> None:
+        """Set a control line (DTR, RTS) on the server's port without depending on an answer:
+        once a server has left one unanswered, later ones are not waited for."""
+        item = self._rfc2217_options["control"]
+        item.set(value)
+        if self._control_unanswered:
+            return
+        try:
+            item.wait(self.CONTROL_WAIT_S)
+        except serial.SerialException:  # no acknowledgement: the arm does not use the line
+            self._control_unanswered = True
+
+    _control_unanswered = False
 
     def _reconfigure_port(self) -> None:
         settings = self._line_settings()
