@@ -1,13 +1,14 @@
 """The app's one-row header: the connection, the arm's state, the live link and the two keys
-a student must always be able to find (Esc stops, F1 helps). It redraws when the session says
-the connection, the settings or the latest message changed."""
+a student must always be able to find (Esc stops, F1 helps). When the session says the
+connection, the settings or the latest message changed it rebuilds its row, and sends it only
+if it looks different (a message that the header does not show costs nothing)."""
 
 from __future__ import annotations
 
 from rich.text import Text
-from textual.widget import Widget
 
 from tm_tui.ui.widgets.session_signal import on_session_change
+from tm_tui.ui.widgets.text_panel import TextPanel
 from tm_tui.workbench.session import CONNECTION, MESSAGE, SETTINGS, ArmState, Session
 
 STATE_STYLES = {
@@ -19,7 +20,7 @@ STATE_STYLES = {
 }
 
 
-class SessionHeader(Widget):
+class SessionHeader(TextPanel):
     """One row: the app, the connection, the arm's state and the live link."""
 
     def __init__(self, session: Session, *, ascii: bool = False, id: str | None = None):
@@ -32,9 +33,9 @@ class SessionHeader(Widget):
 
     def _changed(self, topics: frozenset[str]) -> None:
         if topics & {CONNECTION, SETTINGS, MESSAGE}:
-            self.refresh()
+            self.update_content()
 
-    def render(self) -> Text:
+    def content(self) -> Text:
         s = self.session
         c = s.connection
         bar = " | " if self.ascii else " │ "

@@ -49,7 +49,6 @@ class CommandPane(Widget, can_focus=True):
         self.layout_name = "all"
         self._scene_key: tuple | None = None
         self._gauge_key: tuple | None = None
-        self._status_lines = 0
         self.views = {
             kind: ProjectedView(
                 Projection(kind),
@@ -141,13 +140,11 @@ class CommandPane(Widget, can_focus=True):
                 arm_scene.roll_grip_scene(t.roll, s.grip_mm, s.profile.grip.max_mm)
             )
             self.roll_gauge.title = f"roll {t.roll:.0f}{deg} grip {s.grip_mm:.0f}"
+        # each panel sends only its rows that changed (a new layout when its height changes)
         for panel in (self.joint_panel, self.cartesian_panel):
             panel.selected = self.selected
-            panel.refresh()
-        # the status may wrap onto more rows: a new layout only when its height changes
-        lines = self.target_line.line_count()
-        self.target_line.refresh(layout=lines != self._status_lines)
-        self._status_lines = lines
+            panel.update_content()
+        self.target_line.update_content()
 
     # --- mouse ---------------------------------------------------------------------------------
 
@@ -181,7 +178,7 @@ class CommandPane(Widget, can_focus=True):
         self.selected = row
         for panel in (self.joint_panel, self.cartesian_panel):
             panel.selected = row
-            panel.refresh()
+            panel.update_content()
 
     def action_jog(self, sign: int) -> None:
         row = self.selected

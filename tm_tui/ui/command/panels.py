@@ -6,6 +6,8 @@ Each panel draws from the ``Session`` it is given; the pane tells it when to red
 
 from __future__ import annotations
 
+from itertools import groupby
+
 from rich.text import Text
 from textual.app import ComposeResult
 from textual.containers import Vertical
@@ -16,6 +18,7 @@ from textual.widgets import Input, Static
 
 from tm_tui.core.typed_target import EXAMPLE, HINT
 from tm_tui.ui.widgets.prompt import SteadyInput
+from tm_tui.ui.widgets.text_panel import TextPanel
 from tm_tui.workbench.message_log import fit_message
 from tm_tui.workbench.session import AXES, AXIS_UNITS, GRIP, Session, TargetStatus
 
@@ -29,7 +32,7 @@ class RowSelected(Message):
         self.row = row
 
 
-class _RowsPanel(Widget):
+class _RowsPanel(TextPanel):
     """A few text rows, one of them selected; a click selects a row."""
 
     FIRST_ROW = 0
@@ -61,16 +64,20 @@ def bar(value: float, lo: float, hi: float, width: int, ascii: bool) -> Text:
     k, z = pos(value), pos(0.0 if lo <= 0.0 <= hi else lo)
     a, b = sorted((k, z))
     near = min(value - lo, hi - value) < 0.02 * span
-    text = Text()
+    cells: list[tuple[str, str]] = []
     for i in range(width):
         if i == k:
-            text.append(knob, "bold yellow" if near else "bold")
+            cells.append((knob, "bold yellow" if near else "bold"))
         elif a <= i <= b and a != b:
-            text.append(fill, "cyan")
+            cells.append((fill, "cyan"))
         elif i == z and lo < 0.0 < hi:
-            text.append(zero, "bright_black")
+            cells.append((zero, "bright_black"))
         else:
-            text.append(track, "bright_black")
+            cells.append((track, "bright_black"))
+    # one span per run of a style: the terminal gets one colour code per run, not per cell
+    text = Text()
+    for style, run in groupby(cells, key=lambda cell: cell[1]):
+        text.append("".join(ch for ch, _ in run), style)
     return text
 
 
@@ -80,7 +87,7 @@ class JointPanel(_RowsPanel):
     row_count = JOINT_ROWS
     FIRST_ROW = 0
 
-    def render(self) -> Text:
+    def content(self) -> Text:
         s = self.session
         width = self.size.width or 34
         out = Text(no_wrap=True, overflow="ellipsis")
@@ -108,7 +115,7 @@ class CartesianPanel(_RowsPanel):
     row_count = len(AXES)
     FIRST_ROW = JOINT_ROWS
 
-    def render(self) -> Text:
+    def content(self) -> Text:
         s = self.session
         t = s.target
         out = Text(no_wrap=True, overflow="ellipsis")
@@ -128,7 +135,7 @@ class CartesianPanel(_RowsPanel):
         return out
 
 
-class TargetLine(Widget):
+class TargetLine(TextPanel):
     """The target's status in words, the jog step and the live link."""
 
     def __init__(self, session: Session, *, ascii: bool = False, id: str | None = None):
@@ -136,11 +143,7 @@ class TargetLine(Widget):
         self.session = session
         self.ascii = ascii
 
-    def line_count(self) -> int:
-        width = self._width()
-        return sum(max(1, -(-len(line) // width)) for line in self.render().plain.split("\n"))
-
-    def render(self) -> Text:
+    def content(self) -> Text:
         # most important first: on a 24-row terminal the last lines may not fit
         s = self.session
         t = s.target

@@ -327,7 +327,7 @@ class WaypointsPane(ProgramFiles, ArmRuns, ProgramAnimation, Widget):
                 items.append(Marker(p, "o", 3.0, arm_scene.TARGET_STYLES.get(kind), 8))
             else:
                 items.append(Marker(p, "dot", 1.0, PATH_STYLE, 3))
-        self.query_one("#wp-view", ProjectedView).set_scene(Scene.of(items))
+        self.query_one("#wp-view", ProjectedView).set_scene(Scene.of(items, scene.still))
 
     # --- the grid's events --------------------------------------------------------------------
 

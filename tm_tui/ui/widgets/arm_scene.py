@@ -195,10 +195,13 @@ def build_arm_scene(
     ``ghost`` is the arm's actual pose (q rad, grip mm), drawn faintly under the model.
     """
     heading = float(q[0])
-    items: list[Primitive] = []
+    # the still layer: what a view rasterises once (the lateral view turns with the trunk, so
+    # its base and envelope stay put there too)
+    still: list[Primitive] = []
     if envelope:
-        items.append(envelope_primitive(arm, heading))
-    items += base_primitives(arm, heading, iso_azimuth_deg)
+        still.append(envelope_primitive(arm, heading))
+    still += base_primitives(arm, heading, iso_azimuth_deg)
+    items: list[Primitive] = []
     if ghost is not None:
         gq, gg = ghost
         items += arm_primitives(
@@ -217,7 +220,7 @@ def build_arm_scene(
             items.append(Triad(F, 35.0, label=str(i), priority=6))
     if target is not None:
         items += target_primitives(target, status)
-    return Scene.of(items)
+    return Scene.of(items, still)
 
 
 # --- the gauges (the report's Pitch and Roll-and-Grip viewports) ------------------------------

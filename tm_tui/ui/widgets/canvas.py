@@ -16,6 +16,7 @@ The module needs numpy and rich only (no Textual), so it also renders to plain R
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from functools import cache
 
 import numpy as np
@@ -68,6 +69,15 @@ def parse_style(style: str | None) -> Style:
     return Style.parse(style) if style else Style()
 
 
+@cache
+def _blank_safe(style: str | None) -> bool:
+    """Whether a space in ``style`` looks like a space in the default style (no background,
+    no reverse, no lines through, under or over it)."""
+    st = parse_style(style)
+    shows = st.bgcolor is not None or st.reverse or st.underline or st.underline2
+    return not (shows or st.strike or st.overline or st.blink or st.blink2)
+
+
 class BrailleCanvas:
     """A ``width`` x ``height`` cell canvas of 2 x 4 dots per cell, with per-cell colour."""
 
@@ -103,6 +113,22 @@ class BrailleCanvas:
         self.char_color[:] = 0
         if self.glyph is not None:
             self.glyph[:] = 0
+
+    @property
+    def styles(self) -> tuple[str | None, ...]:
+        """The palette: the style of each colour index in ``cell_codes()`` (0 is the default)."""
+        return tuple(self._styles)
+
+    def copy(self) -> BrailleCanvas:
+        """A canvas with the same picture, to draw more on (the still layer's cache)."""
+        other = BrailleCanvas.__new__(BrailleCanvas)
+        other.width, other.height, other.ascii = self.width, self.height, self.ascii
+        other._styles = list(self._styles)
+        other._style_index = dict(self._style_index)
+        for name in ("dots", "color", "prio", "chars", "char_color", "glyph"):
+            value = getattr(self, name)
+            setattr(other, name, None if value is None else value.copy())
+        return other
 
     def _color_id(self, style: str | None) -> int:
         idx = self._style_index.get(style)
@@ -243,19 +269,36 @@ class BrailleCanvas:
         codes, _ = self.cell_codes()
         return _rows(codes)
 
-    def segment_rows(self, base: Style | None = None) -> list[list[Segment]]:
-        """Each row as Rich segments, consecutive cells of one colour merged.
+    def segment_rows(
+        self, base: Style | None = None, rows: Sequence[int] | None = None
+    ) -> list[list[Segment]]:
+        """Each row (or only ``rows``) as Rich segments, as few as the picture allows.
 
-        ``base`` (e.g. the widget's background) is combined under every style.
+        ``base`` (e.g. the widget's background) is combined under every style. A terminal
+        writes a colour code before every segment, so runs of one colour are merged, and a
+        blank cell takes the colour of the cell before it (or after it, at a row's start):
+        a space shows only the background, so its colour is free.
         """
         codes, color = self.cell_codes()
-        strings = _rows(codes)
+        return self.segments(codes, color, base, rows)
+
+    def segments(
+        self,
+        codes: np.ndarray,
+        color: np.ndarray,
+        base: Style | None = None,
+        rows: Sequence[int] | None = None,
+    ) -> list[list[Segment]]:
+        """Rich segments of the rows of ``cell_codes()`` output (all rows, or ``rows``)."""
+        picked = range(self.height) if rows is None else rows
+        if self.width == 0:
+            return [[] for _ in picked]
         base = base or Style()
         styles = [base + parse_style(s) for s in self._styles]
+        color = self._blanks_take_neighbours(codes, color)
+        strings = _rows(codes[list(picked)])
         out: list[list[Segment]] = []
-        if self.width == 0:
-            return [[] for _ in range(self.height)]
-        for text, crow in zip(strings, color, strict=True):
+        for text, crow in zip(strings, color[list(picked)], strict=True):
             cuts = np.flatnonzero(crow[1:] != crow[:-1]) + 1
             bounds = [0, *cuts.tolist(), self.width]
             out.append(
@@ -265,6 +308,25 @@ class BrailleCanvas:
                 ]
             )
         return out
+
+    def _blanks_take_neighbours(self, codes: np.ndarray, color: np.ndarray) -> np.ndarray:
+        """The colours to write: each blank cell takes the colour of the nearest drawn cell on
+        its left in the row (on its right before the first one), when both colours set only
+        the foreground and text attributes that a space does not show."""
+        safe = np.array([_blank_safe(s) for s in self._styles], dtype=bool)
+        free = (codes == SPACE) & safe[color]
+        if not free.any() or free.all():
+            return color
+        cols = np.arange(self.width)
+        # the index of the last drawn cell at or before each cell, and the first at or after
+        left = np.maximum.accumulate(np.where(free, -1, cols), axis=1)
+        right = np.minimum.accumulate(np.where(free, self.width, cols)[:, ::-1], axis=1)[:, ::-1]
+        source = np.where(left >= 0, left, right)
+        has_source = source < self.width
+        rows_idx = np.arange(self.height)[:, None]
+        adopted = color[rows_idx, np.where(has_source, source, 0)]
+        take = free & has_source & safe[adopted]
+        return np.where(take, adopted, color).astype(np.uint8)
 
     def to_text(self) -> Text:
         """The picture as Rich ``Text`` (one line per row), for printing outside Textual."""

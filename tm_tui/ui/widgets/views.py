@@ -24,6 +24,7 @@ from typing import Literal
 
 import numpy as np
 from textual.events import MouseDown, MouseMove, MouseUp, Resize
+from textual.geometry import Region
 from textual.message import Message
 from textual.strip import Strip
 from textual.widget import Widget
@@ -99,13 +100,19 @@ Primitive = Polyline | Marker | Label | Triad
 
 @dataclass(frozen=True, eq=False)
 class Scene:
-    """What a view draws. Build a new Scene when anything changes (views compare identity)."""
+    """What a view draws. Build a new Scene when anything changes (views compare identity).
+
+    ``still`` holds the primitives that stay put while the others move (a base, a table, a
+    reach envelope): a view rasterises them once, with its ticks, and draws only ``items`` on
+    a copy of that layer for each new scene. They are drawn first, under ``items``.
+    """
 
     items: tuple[Primitive, ...] = ()
+    still: tuple[Primitive, ...] = ()
 
     @classmethod
-    def of(cls, items: Iterable[Primitive]) -> Scene:
-        return cls(tuple(items))
+    def of(cls, items: Iterable[Primitive], still: Iterable[Primitive] = ()) -> Scene:
+        return cls(tuple(items), tuple(still))
 
 
 # --- projection --------------------------------------------------------------------------------
@@ -171,7 +178,11 @@ def nice_step(minimum: float) -> float:
 
 def scene_points(scene: Scene, kind: str | None = None) -> np.ndarray:
     """Every 3D point of a scene (mm) that a view of ``kind`` would draw, as (N, 3)."""
-    items = [it for it in scene.items if kind is None or it.only is None or kind in it.only]
+    items = [
+        it
+        for it in (*scene.still, *scene.items)
+        if kind is None or it.only is None or kind in it.only
+    ]
     chunks = [_item_points(it) for it in items]
     return np.vstack(chunks) if chunks else np.zeros((0, 3))
 
@@ -291,7 +302,13 @@ class ProjectedView(Widget):
         self.ticks = ticks
         self._title = title
         self._scene = Scene()
+        # what the terminal shows: one strip per row, and the cells they were made from
         self._strips: list[Strip] | None = None
+        self._cells: tuple[np.ndarray, np.ndarray] | None = None  # code points, style ids
+        self._style_ids: dict[str | None, int] = {}
+        self._stale = False  # the picture no longer matches the scene
+        self._redraw_queued = False
+        self._still: tuple[tuple, BrailleCanvas] | None = None  # (key, still layer)
         self._transform: ViewTransform | None = None
         self._dragging = False
         self.render_count = 0  # how many times the picture was rasterised (tests, bench)
@@ -338,21 +355,37 @@ class ProjectedView(Widget):
 
     @title.setter
     def title(self, value: str | None) -> None:
-        self._title = value
-        self._invalidate()
+        if value != self._title:
+            self._title = value
+            self._invalidate()
 
     def _invalidate(self) -> None:
+        """The picture changed: redraw once, after the caller's other changes (a new scene,
+        projection and title in one handler make one picture), and send the rows it changed."""
+        if self._strips is None:  # nothing on screen yet: drawn whole when Textual asks
+            self.refresh()
+            return
+        self._stale = True
+        if not self._redraw_queued:
+            self._redraw_queued = True
+            self.call_next(self._redraw)
+
+    def _forget_picture(self) -> None:
+        """Drop what is on screen: the next frame draws the view whole."""
         self._strips = None
+        self._cells = None
+        self._stale = False
         self.refresh()
 
     def notify_style_update(self) -> None:
         # a new theme or class changes the background the strips were drawn on
         super().notify_style_update()
         self._strips = None
+        self._cells = None
 
     def on_resize(self, event: Resize) -> None:
         self._transform = None
-        self._invalidate()
+        self._forget_picture()
 
     @property
     def transform(self) -> ViewTransform:
@@ -365,33 +398,107 @@ class ProjectedView(Widget):
     # --- drawing -------------------------------------------------------------------------------
 
     def render_line(self, y: int) -> Strip:
+        # while a redraw is queued the old picture stays: it is what the other rows show
         if self._strips is None or len(self._strips) != self.size.height:
-            self._strips = self.draw()
+            canvas, codes, color = self._rasterise()
+            self._strips = self._to_strips(canvas, codes, color)
+            self._cells = (codes, self._style_id_cells(canvas, color))
         if 0 <= y < len(self._strips):
             return self._strips[y]
         return Strip.blank(self.size.width, self.rich_style)
 
+    def _redraw(self) -> None:
+        """Rasterise the scene and refresh only the rows whose cells changed (from the first
+        to the last changed cell of each): a jog rewrites a few rows, an unchanged picture
+        nothing."""
+        self._redraw_queued = False
+        if not self._stale:
+            return
+        self._stale = False
+        w, h = self.size.width, self.size.height
+        old = self._cells
+        if self._strips is None or old is None or old[0].shape != (h, w):
+            self._forget_picture()
+            return
+        if not self.is_on_screen:  # a hidden pane's view: drawn whole when it shows again
+            self._forget_picture()
+            return
+        canvas, codes, color = self._rasterise()
+        ids = self._style_id_cells(canvas, color)
+        changed = (codes != old[0]) | (ids != old[1])
+        rows = np.flatnonzero(changed.any(axis=1)).tolist()
+        self._cells = (codes, ids)
+        if not rows:
+            return
+        strips = self._to_strips(canvas, codes, color, rows)
+        regions = []
+        for y, strip in zip(rows, strips, strict=True):
+            self._strips[y] = strip
+            cols = np.flatnonzero(changed[y])
+            first, last = int(cols[0]), int(cols[-1])
+            regions.append(Region(first, y, last - first + 1, 1))
+        self.refresh(*regions)
+
+    def _rasterise(self) -> tuple[BrailleCanvas, np.ndarray, np.ndarray]:
+        canvas = self.paint(self.size.width, self.size.height)
+        codes, color = canvas.cell_codes()
+        return canvas, codes, color
+
+    def _to_strips(
+        self,
+        canvas: BrailleCanvas,
+        codes: np.ndarray,
+        color: np.ndarray,
+        rows: list[int] | None = None,
+    ) -> list[Strip]:
+        w = self.size.width
+        return [Strip(row, w) for row in canvas.segments(codes, color, self.rich_style, rows)]
+
+    def _style_id_cells(self, canvas: BrailleCanvas, color: np.ndarray) -> np.ndarray:
+        """Each cell's style as an id that means the same style in every picture of this view
+        (a canvas numbers its styles in the order they were drawn)."""
+        ids = self._style_ids
+        lut = np.array([ids.setdefault(st, len(ids)) for st in canvas.styles], dtype=np.int32)
+        return lut[color]
+
     def draw(self) -> list[Strip]:
         """Rasterise the scene now; returns one strip per row."""
-        w, h = self.size.width, self.size.height
-        canvas = self.paint(w, h)
-        base = self.rich_style
-        self.render_count += 1
-        return [Strip(row, w) for row in canvas.segment_rows(base)]
+        canvas, codes, color = self._rasterise()
+        return self._to_strips(canvas, codes, color)
 
     def paint(self, width: int, height: int) -> BrailleCanvas:
         """The scene on a fresh canvas of ``width`` x ``height`` cells (no Textual needed)."""
-        canvas = BrailleCanvas(width, height, ascii=self.ascii)
+        self.render_count += 1
         if width < 2 or height < 1:
-            return canvas
+            return BrailleCanvas(width, height, ascii=self.ascii)
         tf = self.transform if (width, height) == tuple(self.size) else None
         tf = tf or ViewTransform(width, height, self._bounds)
-        render_scene(canvas, self._scene, self._projection, tf, ticks=self.ticks)
+        canvas = self._still_layer(width, height, tf).copy()
+        render_items(canvas, self._scene.items, self._projection, tf)
         title = self.title
         if self.ascii:  # a terminal without braille may lack the degree sign too
             title = title.replace("°", "").encode("ascii", "replace").decode()
         canvas.text(0, 0, title[:width], "bold")
         return canvas
+
+    def _still_layer(self, width: int, height: int, tf: ViewTransform) -> BrailleCanvas:
+        """The ticks and the scene's still primitives, rasterised once for as long as they
+        project to the same dots (a trunk jog turns the lateral view's plane with the arm,
+        so its base and envelope look the same)."""
+        kind = self._projection.kind
+        items = _visible(self._scene.still, kind)
+        chunks = [_item_points(it) for it in items]
+        dots = tf.to_dots(self._projection.project(np.vstack(chunks))) if chunks else None
+        key = (
+            (width, height, tf.mm_per_dot, tf.cu, tf.cv, kind, self.ticks, self.ascii),
+            tuple(_describe(it) for it in items),
+            None if dots is None else np.round(dots, 4).tobytes(),
+        )
+        if self._still is None or self._still[0] != key:
+            canvas = BrailleCanvas(width, height, ascii=self.ascii)
+            render_still(canvas, items, self._projection, tf, ticks=self.ticks)
+            self._still = (key, canvas)
+        return self._still[1]
 
     # --- mouse ---------------------------------------------------------------------------------
 
@@ -478,6 +585,16 @@ def _disc(r: float) -> np.ndarray:
     return np.column_stack((gx[inside], gy[inside])).astype(float)
 
 
+def _visible(items: Iterable[Primitive], kind: str) -> list[Primitive]:
+    return [it for it in items if it.only is None or kind in it.only]
+
+
+def _describe(it: Primitive) -> tuple:
+    """Everything about a primitive but its points: with its projected dots, what decides
+    how it is drawn."""
+    return (type(it), *(v for k, v in vars(it).items() if k not in ("points", "point", "T")))
+
+
 def render_scene(
     canvas: BrailleCanvas,
     scene: Scene,
@@ -486,11 +603,35 @@ def render_scene(
     *,
     ticks: bool = True,
 ) -> None:
-    """Draw ``scene`` on ``canvas`` through ``projection`` and ``tf`` (plain numpy + rich)."""
+    """Draw ``scene`` on ``canvas`` through ``projection`` and ``tf`` (plain numpy + rich):
+    the ticks and the still primitives, then the others over them."""
     kind = projection.kind
-    if ticks and kind != "iso":
+    render_still(canvas, _visible(scene.still, kind), projection, tf, ticks=ticks)
+    render_items(canvas, scene.items, projection, tf)
+
+
+def render_still(
+    canvas: BrailleCanvas,
+    items: Sequence[Primitive],
+    projection: Projection,
+    tf: ViewTransform,
+    *,
+    ticks: bool = True,
+) -> None:
+    """The layer under the moving parts: mm ticks (not in 3D) and ``items``."""
+    if ticks and projection.kind != "iso":
         _draw_ticks(canvas, tf)
-    items = [it for it in scene.items if it.only is None or kind in it.only]
+    render_items(canvas, items, projection, tf)
+
+
+def render_items(
+    canvas: BrailleCanvas,
+    items: Iterable[Primitive],
+    projection: Projection,
+    tf: ViewTransform,
+) -> None:
+    """Draw the primitives of ``items`` that a view of this projection shows."""
+    items = _visible(items, projection.kind)
     # every 3D point of the scene projected in one numpy pass, then sliced per primitive
     chunks = [_item_points(it) for it in items]
     if not chunks:
