@@ -104,3 +104,30 @@ def test_to_text_has_one_line_per_row(ascii):
     c.lines([0], [0], [13], [11], "cyan")
     text = c.to_text()
     assert text.plain.count("\n") == 2 and all(len(r) == 7 for r in text.plain.split("\n"))
+
+
+def test_blank_cells_take_their_neighbours_colour_unless_a_space_would_show_it():
+    c = BrailleCanvas(8, 2)
+    c.points([0, 14], [0, 0], "red")  # two dots far apart on row 0
+    c.text(3, 1, " x ", "on blue")  # spaces with a background of their own
+    c.points([0], [4], "green")
+    top, bottom = c.segment_rows()
+    assert len(top) == 1 and top[0].text.startswith("⠁") and top[0].style.color.name == "red"
+    assert c.row_strings()[0] == "⠁      ⠁"  # the picture is the same
+    # the blue cells keep their background; the blanks beside them are written green
+    assert [(s.text, s.style.bgcolor and s.style.bgcolor.name) for s in bottom] == [
+        ("⠁  ", None),
+        (" x ", "blue"),
+        ("  ", None),
+    ]
+    assert {s.style.color.name for s in bottom if s.style.color} == {"green"}
+
+
+def test_a_line_clipped_at_the_edges_keeps_every_dot():
+    # clipped at the canvas edges it was sampled at half dots, which round to even dots only
+    c = BrailleCanvas(10, 3)
+    c.lines([-100.0], [5.0], [100.0], [5.0])
+    assert c.dots[5].all() and c.dots.sum() == 20
+    c = BrailleCanvas(3, 10)
+    c.lines([2.0], [-60.0], [2.0], [90.0])
+    assert c.dots[:, 2].all() and c.dots.sum() == 40

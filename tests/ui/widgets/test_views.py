@@ -132,3 +132,26 @@ async def test_redraws_only_when_scene_changes_and_reports_clicks():
     assert kind == "top" and not drag
     assert (u, v) == pytest.approx(tf.to_plane(61, 10))
     assert u > 0 and v > 0  # right of and above the centre
+
+
+@pytest.mark.parametrize("kind", ["lateral", "front", "top", "iso"])
+def test_the_kept_still_layer_draws_what_a_fresh_picture_would(kind):
+    """A view keeps its ticks, base and envelope rasterised; each pose drawn on them must be
+    the picture drawn from nothing."""
+    arm = TeachMover()
+    view = ProjectedView(Projection(kind), bounds=view_bounds(kind))
+    poses = [(0.0, 0.3, -0.6, 0.2, 0.0), (0.4, 0.3, -0.6, 0.2, 0.0), (-1.0, 0.5, -1.2, 0.0, 0.3)]
+    for q in poses:
+        scene = build_arm_scene(arm, q, 20.0, target=(250.0, 60.0, 180.0), ghost=(poses[0], 10.0))
+        projection = Projection(kind, heading=q[0])
+        view.projection = projection
+        view.set_scene(scene)
+        kept = view.paint(30, 12)
+        fresh = BrailleCanvas(30, 12)
+        render_scene(fresh, scene, projection, ViewTransform(30, 12, view_bounds(kind)))
+        fresh.text(0, 0, projection.title, "bold")
+        assert kept.row_strings() == fresh.row_strings()
+        codes, color = kept.cell_codes()
+        fresh_codes, fresh_color = fresh.cell_codes()
+        kept_styles = [kept.styles[i] for i in color.ravel()]
+        assert kept_styles == [fresh.styles[i] for i in fresh_color.ravel()]

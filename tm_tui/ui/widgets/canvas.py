@@ -211,8 +211,17 @@ class BrailleCanvas:
             and ys.max() <= self.dot_height - 0.5
         ):
             return seg  # the usual case: everything inside, nothing to clip
-        lo = np.array([-0.5, -0.5])
-        hi = np.array([self.dot_width - 0.5, self.dot_height - 0.5])
+        # to the first and last dot centres, not the canvas edges: a line clipped at x = -0.5
+        # would be sampled at half dots, which round to even dots only (a dotted line), or to
+        # every dot, as float noise decides (one picture for a heading, another for the next)
+        lo = np.array([0.0, 0.0])
+        hi = np.array([self.dot_width - 1.0, self.dot_height - 1.0])
+        # an end within half a dot of an edge dot is drawn on that dot, as before clipping
+        seg = seg.copy()
+        for axis, top in ((0, hi[0]), (1, hi[1])):
+            v = seg[:, axis::2]
+            v[(v >= -0.5) & (v < 0.0)] = 0.0
+            v[(v > top) & (v <= top + 0.5)] = top
         p0, d = seg[:, :2], seg[:, 2:] - seg[:, :2]
         t0 = np.zeros(len(seg))
         t1 = np.ones(len(seg))
