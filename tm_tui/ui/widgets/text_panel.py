@@ -1,26 +1,32 @@
-"""``TextPanel``: a widget drawn from one Rich ``Text`` that sends only the rows that changed.
+"""``TextPanel``: a widget drawn from one Rich ``Text`` that renders and sends only the rows
+that changed.
 
-Over a slow link every row written costs: a jog changes one joint's value and bar, so the
-joint panel's other five rows stay as they are on the terminal. ``update_content()`` builds the
-text anew, compares it line by line with what is shown and refreshes only the rows that
-differ; nothing at all when the text is the same (an unchanged panel is not re-rendered).
+Over a slow link every row written costs, and Textual renders a text widget whole whenever any
+part of it is refreshed: a jog changes one joint's value and bar, so the joint panel's other
+five rows should cost nothing. ``update_content()`` builds the text anew and compares it line by
+line with what is shown; a line that is the same keeps its rendered rows, a changed line is
+rendered alone (through Textual's own text rendering, so it looks exactly as before) and only
+its rows are refreshed. When nothing changed nothing is refreshed at all.
 """
 
 from __future__ import annotations
 
 from rich.text import Text
 from textual.geometry import Region
+from textual.strip import Strip
+from textual.visual import Visual, visualize
 from textual.widget import Widget
 
-RowKey = tuple[str, tuple[tuple[int, int, str], ...], str]
+LineKey = tuple[str, tuple[tuple[int, int, str], ...], str]
 
 
-def row_keys(text: Text) -> list[RowKey]:
+def line_keys(text: Text) -> list[LineKey]:
     """What each line of ``text`` shows: its characters and where each style applies."""
-    return [
-        (line.plain, tuple((s.start, s.end, str(s.style)) for s in line.spans), str(line.style))
-        for line in text.split("\n", allow_blank=True)
-    ]
+    return [_key(line) for line in text.split("\n", allow_blank=True)]
+
+
+def _key(line: Text) -> LineKey:
+    return (line.plain, tuple((s.start, s.end, str(s.style)) for s in line.spans), str(line.style))
 
 
 class TextPanel(Widget):
@@ -29,52 +35,78 @@ class TextPanel(Widget):
     def __init__(self, *, id: str | None = None, classes: str | None = None) -> None:
         super().__init__(id=id, classes=classes)
         self._text: Text | None = None
-        self._rows: list[RowKey] | None = None
-        self._text_width = -1
+        self._text_width = -1  # the width ``_text`` was built for (bars fill the width)
+        self._rows: list[Strip] | None = None  # the rows on screen, for ``_rows_width``
+        self._rows_width = -1
+        self._rows_style: object = None  # the widget's style the rows were rendered in
+        self._line_rows: dict[LineKey, list[Strip]] = {}  # rendered lines at ``_rows_width``
 
     def content(self) -> Text:
         """The whole panel as one text (a line per row); the subclass says what it shows."""
         raise NotImplementedError
 
     def render(self) -> Text:
-        # Textual renders after a resize or a style change too: the text follows the width
+        # Textual measures an auto height with this; the rows themselves come from render_line
+        return self._current_text()
+
+    def _current_text(self) -> Text:
         if self._text is None or self._text_width != self.size.width:
-            self._remember(self.content())
-        assert self._text is not None
+            self._text = self.content()
+            self._text_width = self.size.width
         return self._text
+
+    def _rows_stale(self) -> bool:
+        """The rows were rendered at another width or in another style (a new theme, focus)."""
+        return (
+            self._rows is None
+            or self._rows_width != self.size.width
+            or self._rows_style != self.visual_style
+        )
+
+    def render_line(self, y: int) -> Strip:
+        if self._rows_stale():
+            self._rows = self._render_rows(self._current_text())
+        if 0 <= y < len(self._rows):
+            return self._rows[y]
+        return Strip.blank(self.size.width, self.visual_style.rich_style)
 
     def update_content(self) -> None:
         """Rebuild the text and refresh the rows that changed (a new layout when the number of
-        rows on screen changed)."""
+        rows changed)."""
         text = self.content()
-        old_rows, old_shown = self._rows, self._shown_rows() if self._text is not None else None
-        self._remember(text)
-        new_rows = self._rows
-        assert new_rows is not None
-        if old_rows == new_rows:
-            return
-        shown = self._shown_rows()
-        if old_rows is None or shown != old_shown:
+        old = self._rows
+        self._text, self._text_width = text, self.size.width
+        if self._rows_stale():
+            self._rows = None
             self.refresh(layout=True)
             return
-        width = self.size.width
-        if shown != len(new_rows) or len(old_rows) != len(new_rows) or not width:
-            self.refresh()  # a line wraps: its rows on screen are not its lines
+        assert old is not None
+        rows = self._render_rows(text)
+        self._rows = rows
+        if len(rows) != len(old):
+            self.refresh(layout=True)
             return
-        changed = [y for y, (a, b) in enumerate(zip(old_rows, new_rows, strict=True)) if a != b]
-        self.refresh(*(Region(0, y, width, 1) for y in changed))
+        changed = [y for y, (a, b) in enumerate(zip(old, rows, strict=True)) if a is not b]
+        width = self.size.width
+        if changed:
+            self.refresh(*(Region(0, y, width, 1) for y in changed))
 
-    def _remember(self, text: Text) -> None:
-        self._text = text
-        self._rows = row_keys(text)
-        self._text_width = self.size.width
-
-    def _shown_rows(self) -> int:
-        """The rows the text takes on screen at this width (a long line wraps, unless the
-        text says it never does)."""
-        assert self._text is not None
-        width = max(1, self.size.width)
-        lines = self._text.split("\n", allow_blank=True)
-        if self._text.no_wrap:
-            return len(lines)
-        return sum(max(1, -(-line.cell_len // width)) for line in lines)
+    def _render_rows(self, text: Text) -> list[Strip]:
+        """The rows of ``text`` at this width: each line's rows rendered once, reused while the
+        line stays the same."""
+        width, style = self.size.width, self.visual_style
+        if width != self._rows_width or style != self._rows_style:
+            self._line_rows.clear()
+            self._rows_width, self._rows_style = width, style
+        cache, kept = self._line_rows, {}
+        rows: list[Strip] = []
+        for line in text.split("\n", allow_blank=True):
+            key = _key(line)
+            strips = cache.get(key) or kept.get(key)
+            if strips is None:
+                visual: Visual = visualize(self, line, markup=False)
+                strips = Visual.to_strips(self, visual, width, None, self.visual_style)
+            kept[key] = strips
+            rows += strips
+        self._line_rows = kept  # only the lines shown now: the cache never grows
+        return rows

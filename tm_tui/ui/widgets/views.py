@@ -362,8 +362,11 @@ class ProjectedView(Widget):
     def _invalidate(self) -> None:
         """The picture changed: redraw once, after the caller's other changes (a new scene,
         projection and title in one handler make one picture), and send the rows it changed."""
-        if self._strips is None:  # nothing on screen yet: drawn whole when Textual asks
-            self.refresh()
+        if self._strips is None:
+            # nothing drawn yet, or forgotten with a refresh already asked for: drawn whole
+            # when Textual asks. No refresh here: a hidden view that asks for one on every
+            # change (the Waypoints pane's, behind the Command pane) makes Textual lay out the
+            # whole screen again for each frame
             return
         self._stale = True
         if not self._redraw_queued:
