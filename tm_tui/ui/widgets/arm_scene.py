@@ -20,9 +20,12 @@ ISO = frozenset({"iso"})
 LATERAL = frozenset({"lateral"})
 FRONT = frozenset({"front"})
 
+# a small palette: a terminal gets a colour code for every change of colour along a row, so
+# parts that the theme shows in the same colour share one style (the hand was bright_cyan,
+# which the default theme draws exactly as cyan, but every joint beside it cost a new code)
 LINK_STYLE = None  # the theme's text colour: readable on dark and light backgrounds
 JOINT_STYLE = "cyan"
-HAND_STYLE = "bright_cyan"
+HAND_STYLE = JOINT_STYLE
 BASE_STYLE = "blue"
 TABLE_STYLE = "bright_black"
 ENVELOPE_STYLE = "bright_black"
