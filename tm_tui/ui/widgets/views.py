@@ -381,10 +381,12 @@ class ProjectedView(Widget):
         self.refresh()
 
     def notify_style_update(self) -> None:
-        # a new theme or class changes the background the strips were drawn on
+        # a new theme or class may change the background the strips were drawn on; Textual
+        # does not always refresh after telling us (the rules may be the same), and a view
+        # with no picture asks for none, so ask here: it would never be drawn again otherwise
         super().notify_style_update()
-        self._strips = None
-        self._cells = None
+        if self._strips is not None:
+            self._forget_picture()
 
     def on_resize(self, event: Resize) -> None:
         self._transform = None
