@@ -80,3 +80,22 @@ def rows_of(widget) -> range:
     """The screen rows a widget covers."""
     r = widget.region
     return range(r.y, r.bottom)
+
+
+class HiddenDrawRequests:
+    """Widgets that asked the screen to be drawn while it could not show them (each such ask
+    makes Textual lay out the whole screen again): how many times each asked."""
+
+    def __init__(self, app) -> None:
+        self.asked: dict[object, int] = {}
+        compositor = app.screen._compositor
+        update = compositor.update_widgets
+
+        def record(widgets) -> None:
+            visible = compositor.visible_widgets.keys()
+            for widget in widgets:
+                if widget not in visible:
+                    self.asked[widget] = self.asked.get(widget, 0) + 1
+            update(widgets)
+
+        compositor.update_widgets = record

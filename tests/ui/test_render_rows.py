@@ -6,7 +6,14 @@ as a terminal would receive it, and the screen before and after says which cells
 
 from textual.app import App, ComposeResult
 
-from tests.ui.render_helpers import Written, rows_of, unchanged_chops, visible_cells
+from tests.ui.render_helpers import (
+    HiddenDrawRequests,
+    Written,
+    rows_of,
+    unchanged_chops,
+    visible_cells,
+)
+from tests.ui.test_messages import shown
 from tm_tui.ui.app import TmTuiApp
 from tm_tui.ui.command.pane import CommandPane
 from tm_tui.ui.command.panels import bar
@@ -61,6 +68,25 @@ async def test_a_message_the_header_does_not_show_leaves_it_alone():
         app.session.say("step fine", "info")
         await pilot.pause()
         assert 0 not in written.rows()  # the header's row
+
+
+async def test_a_hidden_pane_asks_for_no_drawing_while_another_pane_animates():
+    app = TmTuiApp(connect=False)
+    async with app.run_test(size=(80, 24)) as pilot:
+        await pilot.pause()
+        await pilot.press("f4")  # the Waypoints pane; the Command pane is hidden
+        await pilot.pause()
+        asked = HiddenDrawRequests(app)
+        for trunk in (10.0, 20.0, 30.0, 40.0):  # four frames of an animation
+            app.session.preview_pose((trunk, 5.0, -20.0, 0.0, 0.0), 10.0)
+            await pilot.pause()
+        # at most once each (to forget what they showed), not once a frame
+        assert all(n <= 1 for n in asked.asked.values()), asked.asked
+        await pilot.press("f2")  # back: the Command pane shows the last pose
+        await pilot.pause()
+        pane = app.query_one(CommandPane)
+        assert "40.0°" in shown(app, pane.joint_panel)
+        assert f"{app.session.target.x:.1f} mm" in shown(app, pane.cartesian_panel)
 
 
 class OneView(App):

@@ -73,6 +73,15 @@ class TextPanel(Widget):
     def update_content(self) -> None:
         """Rebuild the text and refresh the rows that changed (a new layout when the number of
         rows changed)."""
+        if not self.is_on_screen:
+            # a hidden pane's panel (an animation runs on another tab): nothing to render or
+            # send; one refresh makes Textual forget the old rows, and the panel is drawn
+            # whole when it shows again. Asking on every change would make Textual lay out the
+            # whole screen again for each frame, as it does for a widget it cannot see
+            if self._rows is not None:
+                self._rows = self._text = None
+                self.refresh(layout=True)
+            return
         text = self.content()
         old = self._rows
         self._text, self._text_width = text, self.size.width
