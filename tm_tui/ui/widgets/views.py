@@ -12,6 +12,11 @@ A scene is a list of primitives in millimetres (polylines, markers, labels, fram
 The view keeps a stable mm-per-dot scale (it fits ``bounds`` into its size and changes only on
 resize), draws mm ticks on its edges, redraws only when its scene, projection or size changes, and
 posts ``ProjectedView.Clicked`` with the view-plane point under the mouse (clicks and drags).
+
+Over a slow link only what changed goes out: a redraw compares the new cells with those on
+screen and refreshes only the rows that differ (a jog rewrites a few rows, a picture that looks
+the same nothing), and the scene's still layer (ticks, base, table, envelope) is rasterised once
+for as long as it projects to the same dots.
 """
 
 from __future__ import annotations
