@@ -137,6 +137,26 @@ async def test_every_view_shows_the_selected_moves_tip_path_with_its_pieces_ends
         assert len(lines) == len(app.session.program.waypoints) - 1
 
 
+async def test_the_tip_path_is_drawn_over_the_base_and_the_reach_not_instead_of_them():
+    app = TmTuiApp(connect=False)
+    async with app.run_test(size=(120, 40)) as pilot:
+        pane = await open_pane(pilot, app, SQUARE)
+        pane.grid.move_cursor(row=3, column=1)
+        await pilot.pause()
+        cmd = app.query_one("CommandPane")
+
+        def still(view):  # what the still layer draws (a new scene makes new primitives)
+            return [repr(type(p)) + str(getattr(p, "style", "")) for p in view.scene.still]
+
+        still_before = {kind: still(view) for kind, view in cmd.views.items()}
+        assert all(still_before.values())  # each view has a base (and a reach) to keep
+        await pilot.press("T")
+        await pilot.pause()
+        for kind, view in cmd.views.items():
+            assert path_items(view.scene)[0], kind
+            assert still(view) == still_before[kind], kind
+
+
 async def test_compare_shows_the_joint_curve_and_the_straight_line_together():
     app = TmTuiApp(connect=False)
     async with app.run_test(size=(120, 40)) as pilot:

@@ -332,7 +332,7 @@ class WaypointsPane(ProgramFiles, ArmRuns, ProgramAnimation, Widget):
             else:
                 items.append(Marker(p, "dot", 1.0, PATH_STYLE, 3))
         items += tip_path.tip_path_items(s.profile, program, path)
-        self.query_one("#wp-view", ProjectedView).set_scene(Scene.of(items))
+        self.query_one("#wp-view", ProjectedView).set_scene(Scene.of(items, scene.still))
 
     # --- the grid's events --------------------------------------------------------------------
 

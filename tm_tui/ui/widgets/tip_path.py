@@ -127,7 +127,7 @@ def tip_path_items(profile: ArmProfile, program: Program, view: TipPathMode) -> 
 def with_tip_path(scene: Scene, profile: ArmProfile, program: Program, view: TipPathMode) -> Scene:
     """``scene`` with the tip path added (the same scene when there is none to show)."""
     items = tip_path_items(profile, program, view)
-    return Scene.of([*scene.items, *items]) if items else scene
+    return Scene.of([*scene.items, *items], scene.still) if items else scene
 
 
 def mode_of(session) -> TipPathMode:
