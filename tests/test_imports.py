@@ -26,3 +26,24 @@ def test_app_module_leaves_plotting_and_the_serial_port_for_later():
     mods = modules_after("import tm_tui.ui.app")
     assert "textual" in mods  # the app really was imported
     assert not {m for m in mods if m.split(".")[0] in {"plotext", "serial"}}
+
+
+# the panes hidden at start, and what only they (or a later moment) need
+HIDDEN_PANE_PACKAGES = ("tm_tui.ui.dh", "tm_tui.ui.waypoints", "tm_tui.ui.serial")
+AFTER_THE_FIRST_FRAME = (
+    "tm_tui.protocol",  # the serial link opens after the first frame
+    "tm_tui.emulator",  # so does the virtual arm
+    "tm_tui.core.safety",  # checks a move: none is made before the first frame
+    "tm_tui.core.journal",  # recovery is offered by the Waypoints pane, once it mounts
+    "tm_tui.ui.widgets.dialogs",  # dialogs open on a key
+)
+
+
+def test_the_app_leaves_the_hidden_panes_for_after_the_first_frame():
+    # the D-H, Waypoints and Serial panes are made when their slot mounts, just after the
+    # first frame: importing them before it made a student on a slow PC wait for panes
+    # they cannot see yet
+    mods = modules_after("import tm_tui.ui.app as a; a.TmTuiApp(connect=False)")
+    assert "tm_tui.ui.command.pane" in mods  # the pane shown first is there
+    early = {m for m in mods if m.startswith(HIDDEN_PANE_PACKAGES + AFTER_THE_FIRST_FRAME)}
+    assert early == set()

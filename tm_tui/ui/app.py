@@ -33,12 +33,8 @@ from tm_tui.ui import arm_messages as arm
 from tm_tui.ui.arm_messages import message_for
 from tm_tui.ui.bindings import APP_BINDINGS
 from tm_tui.ui.command.pane import CommandPane
-from tm_tui.ui.dh.pane import DHAssistPane
 from tm_tui.ui.header import SessionHeader
 from tm_tui.ui.keys import KeysInOrder
-from tm_tui.ui.serial.pane import SerialPane
-from tm_tui.ui.waypoints.pane import WaypointsPane
-from tm_tui.ui.widgets.help import HelpScreen
 from tm_tui.ui.widgets.key_footer import KeyFooter
 from tm_tui.ui.widgets.lazy_pane import LazyPane
 from tm_tui.ui.widgets.session_signal import session_signal
@@ -53,6 +49,34 @@ TABS = (
     ("waypoints", "Waypoints", "f4"),
     ("serial", "Serial", "f5"),
 )
+
+
+# The hidden panes are made (and their modules imported) when their slot first needs them:
+# just after the first frame, or sooner for an F-key typed before it. Importing them before
+# the first frame cost about a quarter of the start on a slow classroom PC.
+def _dh_pane() -> Widget:
+    from tm_tui.ui.dh.pane import DHAssistPane
+
+    return DHAssistPane()
+
+
+def _waypoints_pane() -> Widget:
+    from tm_tui.ui.waypoints.pane import WaypointsPane
+
+    return WaypointsPane()
+
+
+def _serial_pane() -> Widget:
+    from tm_tui.ui.serial.pane import SerialPane
+
+    return SerialPane()
+
+
+HIDDEN_PANES: dict[str, Callable[[], Widget]] = {
+    "dh": _dh_pane,
+    "waypoints": _waypoints_pane,
+    "serial": _serial_pane,
+}
 
 
 class TmTuiApp(KeysInOrder, App[int]):
@@ -87,19 +111,14 @@ class TmTuiApp(KeysInOrder, App[int]):
         self.controller = None  # the ArmController, made when the app starts connecting
         self._connect = connect
         self.first_frame_s: float | None = None
-        self.panes: dict[str, Widget] = {}
+        self.command_pane: CommandPane | None = None
         self.pane_slots: dict[str, LazyPane] = {}
 
     # --- layout --------------------------------------------------------------------------------
 
     def compose(self) -> ComposeResult:
         yield SessionHeader(self.session, ascii=self.ascii, id="session-header")
-        self.panes = {
-            "command": CommandPane(self.session, ascii=self.ascii, id="command-pane"),
-            "dh": DHAssistPane(),
-            "waypoints": WaypointsPane(),
-            "serial": SerialPane(),
-        }
+        self.command_pane = CommandPane(self.session, ascii=self.ascii, id="command-pane")
         # Tabs + ContentSwitcher rather than TabbedContent: the same thing, a third of the
         # start-up cost (the first frame matters on a slow classroom PC)
         tabs = Tabs(*[Tab(title, id=f"tab-{tab}") for tab, title, _ in TABS], id="tabs")
@@ -107,12 +126,12 @@ class TmTuiApp(KeysInOrder, App[int]):
         # swallow the pane's keys, so it never takes the focus (a click still switches)
         tabs.can_focus = False
         yield tabs
-        # the hidden panes mount just after the first frame, so it comes sooner
-        self.pane_slots = {tab: LazyPane(self.panes[tab]) for tab, _, _ in TABS[1:]}
+        # the hidden panes are made and mount just after the first frame, so it comes sooner
+        self.pane_slots = {tab: LazyPane(make) for tab, make in HIDDEN_PANES.items()}
         with ContentSwitcher(initial="command", id="panes"):
             for tab, _, _ in TABS:
                 with Container(id=tab, classes="tab-pane"):
-                    yield self.pane_slots.get(tab) or self.panes[tab]
+                    yield self.pane_slots.get(tab) or self.command_pane
         yield Lazy(KeyFooter())  # the key list follows the first frame by a moment
 
     def on_mount(self) -> None:
@@ -130,6 +149,9 @@ class TmTuiApp(KeysInOrder, App[int]):
                 f.write(repr(time.monotonic()))
         if self._connect:
             self.start_controller()
+        # now the hidden panes: each is made and mounts in its own turn, after this one
+        for slot in self.pane_slots.values():
+            slot.mount_soon()
 
     def start_controller(self) -> None:
         from tm_tui.workbench.controller import ArmController
@@ -296,8 +318,19 @@ class TmTuiApp(KeysInOrder, App[int]):
         return await super().run_action(action, default_namespace, namespaces)
 
     def tab_widget(self, tab: str) -> Widget | None:
-        """The pane widget of a tab (mounted or about to be)."""
-        return self.panes.get(tab)
+        """The pane widget of a tab (mounted or about to be: a hidden pane not made yet is
+        made now, for help, the palette or a restore that asks for it before it mounts)."""
+        if tab == "command":
+            return self.command_pane
+        slot = self.pane_slots.get(tab)
+        return slot.pane if slot is not None else None
+
+    @property
+    def panes(self) -> dict[str, Widget]:
+        """The panes made so far, in tab order (one not made yet holds no work to ask about)."""
+        made = {"command": self.command_pane}
+        made.update((tab, slot.made) for tab, slot in self.pane_slots.items())
+        return {tab: pane for tab, pane in made.items() if pane is not None}
 
     # --- everywhere ----------------------------------------------------------------------------
 
@@ -325,6 +358,8 @@ class TmTuiApp(KeysInOrder, App[int]):
         self.push_screen(MessageHistoryScreen(self.session.messages))
 
     def action_help(self) -> None:
+        from tm_tui.ui.widgets.help import HelpScreen  # with the dialogs: not for the first frame
+
         if isinstance(self.screen, HelpScreen):
             self.pop_screen()
             return

@@ -177,10 +177,12 @@ class ArmPort(Protocol):
     def moving(self) -> bool: ...
 
 
-def _default_check() -> SafetyCheck:
+def _default_check(profile: ArmProfile, q_deg: Sequence[float], grip_mm: float) -> SafetyVerdict:
+    # imported at the first check, not with the session: the app's first frame makes no
+    # move, and the safety model is a sizeable module to load on a slow classroom PC
     from tm_tui.core.safety import check_pose
 
-    return check_pose  # its SafetyResult has the same kind / message
+    return check_pose(profile, q_deg, grip_mm)  # its SafetyResult has the same kind / message
 
 
 Observer = Callable[[frozenset[str]], None]
@@ -192,7 +194,7 @@ class Session:
     def __init__(self, profile: ArmProfile | None = None, *, check: SafetyCheck | None = None):
         self.profile = profile or default_profile()
         self.arm = TeachMover(self.profile)
-        self._check = check or _default_check()
+        self._check = check or _default_check
         self._observers: list[Observer] = []
         self._pending: set[str] = set()
         self._hold = 0

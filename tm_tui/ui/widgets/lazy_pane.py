@@ -1,9 +1,10 @@
-"""A pane that mounts just after the first frame, or at once when it is asked for sooner."""
+"""A pane that is made and mounts just after the first frame, or at once when it is asked for
+sooner."""
 
 from __future__ import annotations
 
 import asyncio
-from collections.abc import Awaitable
+from collections.abc import Awaitable, Callable
 
 from textual.widget import Widget
 
@@ -11,24 +12,41 @@ from textual.widget import Widget
 class LazyPane(Widget):
     """Holds a hidden pane's place until it is mounted.
 
-    Like Textual's ``Lazy`` the pane mounts after the first refresh, so the first frame comes
-    sooner; unlike it, ``await slot.mounted()`` mounts it now: an F-key typed before then
-    shows a pane that is there, and the key after it finds the pane's focus.
+    Like Textual's ``Lazy`` the pane mounts after the first frame (``mount_soon``), so that
+    frame comes sooner; unlike it, ``await slot.mounted()`` mounts it now: an F-key typed
+    before then shows a pane that is there, and the key after it finds the pane's focus. It
+    takes a factory, not the pane, so the pane's modules are imported only when it is made,
+    after the first frame (or when ``pane`` is first asked for).
     """
 
     DEFAULT_CSS = "LazyPane { display: none; }"
 
-    def __init__(self, pane: Widget) -> None:
+    def __init__(self, make: Callable[[], Widget]) -> None:
         super().__init__()
-        self.pane = pane
+        self._make = make
+        self._pane: Widget | None = None
         self._mounting: asyncio.Future[None] | None = None
 
-    async def mount_composed_widgets(self, widgets: list[Widget]) -> None:
-        self.call_after_refresh(self._after_first_refresh)
+    @property
+    def pane(self) -> Widget:
+        """The pane, made at the first call (it mounts only through ``mounted``)."""
+        if self._pane is None:
+            self._pane = self._make()
+        return self._pane
 
-    async def _after_first_refresh(self) -> None:
+    @property
+    def made(self) -> Widget | None:
+        """The pane if it has been made, without making it."""
+        return self._pane
+
+    def mount_soon(self) -> None:
+        """Mount the pane at this slot's next turn (the app calls it once its first frame is
+        out), then leave: the place holder has done its work."""
+        self.call_later(self._mount_and_leave)
+
+    async def _mount_and_leave(self) -> None:
         await self.mounted()
-        await self.remove()  # the place holder has done its work
+        await self.remove()
 
     def mounted(self) -> asyncio.Future[None]:
         """The pane's mount (started at the first call); await it to have the pane."""
