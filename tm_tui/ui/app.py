@@ -35,6 +35,7 @@ from tm_tui.ui.bindings import APP_BINDINGS
 from tm_tui.ui.command.pane import CommandPane
 from tm_tui.ui.header import SessionHeader
 from tm_tui.ui.keys import KeysInOrder
+from tm_tui.ui.output_pacing import PacedOutput
 from tm_tui.ui.widgets.key_footer import KeyFooter
 from tm_tui.ui.widgets.lazy_pane import LazyPane
 from tm_tui.ui.widgets.session_signal import session_signal
@@ -79,7 +80,7 @@ HIDDEN_PANES: dict[str, Callable[[], Widget]] = {
 }
 
 
-class TmTuiApp(KeysInOrder, App[int]):
+class TmTuiApp(KeysInOrder, PacedOutput, App[int]):
     """The TeachMover workbench."""
 
     CSS_PATH = Path(__file__).with_name("app.tcss")  # also right for subclasses elsewhere

@@ -1,0 +1,85 @@
+"""Never fall behind the terminal: updates made while one is still being written merge.
+
+Textual renders an update whenever something changed and hands it to its driver's writer
+thread, which has a queue of whole updates. Over a slow SSH link the terminal takes the bytes
+more slowly than the app makes frames: the queue fills with frames that are already out of date,
+the newest state reaches the screen only after all of them, and once the queue is full the
+app itself blocks on the next write.
+
+``PacedOutput`` (mixed into the app) holds the screen's updates while the writer still has
+bytes to write: it uses Textual's own batch (``App._begin_batch``), under which the screen
+keeps its dirty widgets and regions instead of rendering them. When the writer has written
+everything it says so (``OutputDrained``, posted from its thread by ``paced_driver``) and the
+hold ends: every change made meanwhile is rendered as one update of the regions that changed,
+so no region is lost and the screen shows the newest state as soon as the link has room.
+On a fast terminal the writer is idle again before the next change, and nothing is held.
+
+Headless runs (tests) have no writer thread: nothing is ever held there.
+"""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+from textual import on
+from textual.app import App
+from textual.message import Message
+
+if TYPE_CHECKING:
+    from rich.console import RenderableType
+    from textual.driver import Driver
+    from textual.screen import Screen
+
+
+class OutputDrained(Message):
+    """The writer thread has written everything it was given (posted from that thread)."""
+
+
+class PacedOutput(App):
+    """An app whose screen updates wait, and merge, while the terminal is still busy."""
+
+    def __init__(self, *args, **kwargs) -> None:
+        super().__init__(*args, **kwargs)
+        self._output_held = False  # our batch is open: updates wait for the writer
+        # a frame Textual rendered during the hold (a layout refresh it had deferred): its
+        # regions have left the compositor, so the whole screen is repainted after the hold
+        self._repaint_after_hold = False
+        self.updates_held = 0  # how many times an update waited (for tests and the benchmark)
+
+    def get_driver_class(self) -> type[Driver]:
+        driver = super().get_driver_class()
+        if driver.__module__ == "textual.drivers.linux_driver":  # Linux and macOS terminals
+            from tm_tui.ui.paced_driver import PacedLinuxDriver
+
+            return PacedLinuxDriver
+        return driver
+
+    def _output_busy(self) -> bool:
+        busy = getattr(self._driver, "output_busy", None)
+        return bool(busy is not None and busy())
+
+    def _display(self, screen: Screen, renderable: RenderableType | None) -> None:
+        if renderable is not None and self._output_held:
+            self._repaint_after_hold = True
+            return
+        super()._display(screen, renderable)
+        if renderable is not None and not self._output_held and self._output_busy():
+            self._output_held = True
+            self.updates_held += 1
+            self._begin_batch()
+
+    @on(OutputDrained)
+    def _output_drained(self, message: OutputDrained) -> None:
+        message.stop()
+        # the writer may have been given more since it posted this (a write outside a frame)
+        if not self._output_held or self._output_busy():
+            return
+        self._output_held = False
+        self._end_batch()
+        if self._batch_count:  # another batch (Textual's own) is still open: it refreshes
+            return
+        screen = self.screen
+        if self._repaint_after_hold:
+            self._repaint_after_hold = False
+            screen.refresh()
+        screen.check_idle()  # the screen renders what changed during the hold, as one update
