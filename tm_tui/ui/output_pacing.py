@@ -54,6 +54,11 @@ class PacedOutput(App):
             return PacedLinuxDriver
         return driver
 
+    def screen_updates_waiting(self) -> bool:
+        """Are screen updates held just now (the terminal still taking the last one, or a
+        batch of changes still open)? Whatever changes now is seen only after that."""
+        return self._batch_count > 0
+
     def _output_busy(self) -> bool:
         busy = getattr(self._driver, "output_busy", None)
         return bool(busy is not None and busy())

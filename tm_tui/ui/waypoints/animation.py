@@ -1,9 +1,12 @@
 """The Waypoints pane's animation: the model arm moves along the program in the views.
 
 ``core.plan.Timeline`` says where the arm is at each moment and ``workbench.playback.Playback``
-keeps the clock; this mixin runs a frame timer only while an animation plays (paused or
-stopped: no timer, no CPU) and shows each frame: the model's pose (``session.preview_pose``,
-so the Command pane's views follow too), the progress line and the highlighted row.
+keeps the clock (wall-clock time: a frame shown late shows where the arm is by then); this
+mixin arms a frame timer only while an animation plays (paused or stopped: no timer, no CPU)
+and shows each frame: the model's pose (``session.preview_pose``, so the Command pane's views
+follow too), the progress line and the highlighted row. A frame is dropped, not made, while
+the terminal is still taking the last one (the app holds its updates: ``output_pacing``), and
+``FramePacer`` spaces the frames by what they cost the CPU and how often one was dropped.
 
 Mixed into ``WaypointsPane``: what it needs from the pane is declared at the top of the class
 (``tests/ui/waypoints/test_mixins.py`` checks nothing else is used, and that the pane's
@@ -20,25 +23,30 @@ from tm_tui.core.plan import format_seconds, program_seconds
 
 if TYPE_CHECKING:
     from collections.abc import Callable
+    from typing import Any
 
+    from textual.app import App
     from textual.timer import Timer
 
     from tm_tui.ui.waypoints.grid import WaypointGrid
     from tm_tui.workbench.playback import Playback
     from tm_tui.workbench.session import Session
 
-FRAME_S = 0.05  # animation timer period: 20 frames a second is smooth enough in a terminal
+from tm_tui.ui.waypoints.frame_pacer import FramePacer
 
 
 class ProgramAnimation:
     """Animate, pause, step, stop and change the speed of the program's animation."""
 
     # --- what it needs from the pane (WaypointsPane sets or defines each of these) -----------
+    app: App[Any]
     session: Session
     grid: WaypointGrid | None
     playback: Playback | None  # set while animating
-    _timer: Timer | None  # the frame timer, only while playing
-    _last_tick: float  # time.monotonic() of the last frame
+    _timer: Timer | None  # the next frame's timer, only while playing
+    _last_tick: float  # time.monotonic() of the last frame shown
+    _last_cpu: float  # time.process_time() then: what the frames since have cost
+    _pacer: FramePacer  # how long until the next frame
     _rate: float  # the animation speed, kept from one animation to the next
 
     if TYPE_CHECKING:
@@ -50,7 +58,7 @@ class ProgramAnimation:
         def _sync(self, force: bool = False) -> None: ...
         def _progress(self, fraction: float | None, text: str) -> None: ...
         def _hide_progress(self) -> None: ...
-        def set_interval(self, interval: float, callback: Callable[[], None]) -> Timer: ...
+        def set_timer(self, delay: float, callback: Callable[[], None]) -> Timer: ...
 
     def action_animate(self, from_here: int = 0) -> None:
         """Animate the whole program (or from the selected waypoint) in the views."""
@@ -73,6 +81,7 @@ class ProgramAnimation:
         if start >= len(program.waypoints) - 1:
             start = 0
         self.playback = Playback(timeline, start, self._rate)
+        self._pacer = FramePacer()  # each animation finds its own pace
         if s.live_link:  # an animation moves the model only: the arm must not follow it
             s.set_live_link(False)
         self._start_timer()
@@ -86,10 +95,13 @@ class ProgramAnimation:
 
     def _start_timer(self) -> None:
         self._last_tick = time.monotonic()
+        self._last_cpu = time.process_time()
         if self._timer is None:
-            self._timer = self.set_interval(FRAME_S, self._tick)
-        else:
-            self._timer.resume()
+            self._arm_timer(self._pacer.interval)
+
+    def _arm_timer(self, delay: float) -> None:
+        # one timer per frame, not an interval: each frame may come at its own pace
+        self._timer = self.set_timer(delay, self._tick)
 
     def _stop_timer(self) -> None:
         if self._timer is not None:
@@ -97,16 +109,25 @@ class ProgramAnimation:
             self._timer = None
 
     def _tick(self) -> None:
+        self._timer = None  # this one has fired
         pb = self.playback
-        if pb is None:
-            self._stop_timer()
+        if pb is None or not pb.playing:  # stopped or paused since it was armed: no next one
             return
-        now = time.monotonic()
+        if _screen_updates_waiting(self.app):
+            # the terminal has not taken the last frame yet: a new one would only be merged
+            # into the next update anyway, so none is made; the clock catches up next time
+            self._arm_timer(self._pacer.dropped())
+            return
+        now, cpu = time.monotonic(), time.process_time()
         pb.advance(now - self._last_tick)
         self._last_tick = now
         self.show_frame()
         if pb.done:
             self._end_animation(f"animation done: the model is at waypoint {pb.row() + 1}")
+            return
+        delay = self._pacer.shown(cpu - self._last_cpu)
+        self._last_cpu = cpu
+        self._arm_timer(delay)
 
     def show_frame(self) -> None:
         """Show the animation where its clock is: the model's pose, the progress line, the
@@ -183,3 +204,9 @@ class ProgramAnimation:
             self._end_animation_quietly()
             self._sync()
             self.session.say(f"animation stopped at the move to waypoint {row + 1}", "warning")
+
+
+def _screen_updates_waiting(app: App[Any]) -> bool:
+    """Is the app holding its screen updates (the terminal still busy with the last one)?"""
+    waiting = getattr(app, "screen_updates_waiting", None)
+    return bool(waiting is not None and waiting())

@@ -32,6 +32,7 @@ from tm_tui.core.program import Waypoint, pose_of
 from tm_tui.ui.waypoints.animation import ProgramAnimation
 from tm_tui.ui.waypoints.bindings import WAYPOINTS_BINDINGS
 from tm_tui.ui.waypoints.files import ProgramFiles
+from tm_tui.ui.waypoints.frame_pacer import FramePacer
 from tm_tui.ui.waypoints.grid import (
     BY_KEY,
     STATUS_STYLES,
@@ -61,6 +62,8 @@ class WaypointsPane(ProgramFiles, ArmRuns, ProgramAnimation, Widget):
         self.playback = None  # a workbench.playback.Playback while animating
         self._timer: Timer | None = None
         self._last_tick = 0.0
+        self._last_cpu = 0.0
+        self._pacer = FramePacer()
         self.job: str | None = None  # "run", "download" or "stored" while the arm works
         self.job_row: int | None = None
         self._run_rows: list[Waypoint] = []  # an online run's rows (ArmRuns)
