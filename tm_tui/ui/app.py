@@ -139,7 +139,8 @@ class TmTuiApp(KeysInOrder, PacedOutput, App[int]):
         if self.ascii:
             self.screen.add_class("-ascii")
         self.screen.set_focus(self.query_one(CommandPane))  # now: the first key finds it
-        # the first frame comes first; the serial port and the virtual arm start after it
+        # the first frame comes first; the hidden panes, the serial port and the virtual
+        # arm follow it
         self.call_after_refresh(self._first_frame)
 
     def _first_frame(self) -> None:
@@ -148,11 +149,18 @@ class TmTuiApp(KeysInOrder, PacedOutput, App[int]):
         if marker:  # `tm-tui bench` times the start from outside (monotonic clock, shared)
             with open(marker, "w") as f:
                 f.write(repr(time.monotonic()))
-        if self._connect:
-            self.start_controller()
         # now the hidden panes: each is made and mounts in its own turn, after this one
-        for slot in self.pane_slots.values():
-            slot.mount_soon()
+        arrived = [slot.mount_soon() for slot in self.pane_slots.values()]
+        if self._connect:
+            # then the serial port and the virtual arm: the Serial pane hears the link's
+            # first exchange (connect's read) only if it is listening by then
+            asyncio.gather(*arrived).add_done_callback(self._connect_now)
+
+    def _connect_now(self, panes_in: asyncio.Future[object]) -> None:
+        if panes_in.cancelled() or panes_in.exception() is not None:
+            return  # the app is closing, or a pane failed (Textual shows why)
+        if self.is_running and self.controller is None:
+            self.start_controller()
 
     def start_controller(self) -> None:
         from tm_tui.workbench.controller import ArmController

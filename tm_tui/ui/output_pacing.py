@@ -44,7 +44,6 @@ class PacedOutput(App):
         # a frame Textual rendered during the hold (a layout refresh it had deferred): its
         # regions have left the compositor, so the whole screen is repainted after the hold
         self._repaint_after_hold = False
-        self.updates_held = 0  # how many times an update waited (for tests and the benchmark)
 
     def get_driver_class(self) -> type[Driver]:
         driver = super().get_driver_class()
@@ -70,7 +69,6 @@ class PacedOutput(App):
         super()._display(screen, renderable)
         if renderable is not None and not self._output_held and self._output_busy():
             self._output_held = True
-            self.updates_held += 1
             self._begin_batch()
 
     @on(OutputDrained)

@@ -60,6 +60,9 @@ class PacedLinuxDriver(LinuxDriver):
         writer = ReportingWriter(self._file, self._tell_app)
         writer.start()
         self._writer_thread = writer
+        # back from a suspend (Ctrl+Z) the updates may still be held for the writer that was
+        # stopped before it drained: this one has nothing to write, so the hold can end
+        self._tell_app()
 
     def output_busy(self) -> bool:
         writer = self._writer_thread

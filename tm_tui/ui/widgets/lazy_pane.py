@@ -39,13 +39,16 @@ class LazyPane(Widget):
         """The pane if it has been made, without making it."""
         return self._pane
 
-    def mount_soon(self) -> None:
+    def mount_soon(self) -> asyncio.Future[None]:
         """Mount the pane at this slot's next turn (the app calls it once its first frame is
-        out), then leave: the place holder has done its work."""
-        self.call_later(self._mount_and_leave)
+        out), then leave: the place holder has done its work. Done when the pane is in."""
+        arrived = asyncio.get_running_loop().create_future()
+        self.call_later(self._mount_and_leave, arrived)
+        return arrived
 
-    async def _mount_and_leave(self) -> None:
+    async def _mount_and_leave(self, arrived: asyncio.Future[None]) -> None:
         await self.mounted()
+        arrived.set_result(None)
         await self.remove()
 
     def mounted(self) -> asyncio.Future[None]:
