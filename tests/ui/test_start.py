@@ -38,3 +38,32 @@ def test_the_first_frame_comes_before_the_hidden_panes_are_imported():
     loaded = set(out[1:])
     assert "tm_tui.ui.command.pane" in loaded  # the pane of the first frame is there
     assert {m for m in loaded if m.startswith(LATER)} == set()
+
+
+VISIT_EVERY_TAB = """
+import asyncio, sys
+from tm_tui.ui.app import TmTuiApp
+
+async def main():
+    app = TmTuiApp(connect=False)
+    async with app.run_test(size=(80, 24)) as pilot:
+        for key in ("f3", "f4", "f5", "f2"):
+            await pilot.press(key)
+            await pilot.pause()
+        print("after the tabs:", "plotext" in sys.modules)
+        app.session.open_program("programs/waypoints/pick_and_place.toml")
+        await pilot.press("f4")
+        await pilot.pause()
+        print("with a program:", "plotext" in sys.modules)
+
+asyncio.run(main())
+"""
+
+
+def test_the_chart_library_loads_only_for_a_program_to_chart():
+    # a new program is only home: there is nothing to chart, and plotext costs ~7 MB of each
+    # student's session on a shared lab machine
+    out = subprocess.run(
+        [sys.executable, "-c", VISIT_EVERY_TAB], capture_output=True, text=True, check=True
+    ).stdout.splitlines()
+    assert out == ["after the tabs: False", "with a program: True"]

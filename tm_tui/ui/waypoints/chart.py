@@ -28,8 +28,6 @@ def chart_text(
 ) -> Text:
     """The chart as rich Text: a legend line, then a ``width`` x ``height - 1`` plot (with
     ``ascii``, in plain characters: ``*`` marks, ``-|+`` frame)."""
-    import plotext as plt  # ~0.15 s to import: only when a chart is first drawn
-
     legend = Text(no_wrap=True, overflow="ellipsis")
     for _, label, colour in SERIES:
         legend.append(("-" if ascii else "━") + label, f"color({colour})")
@@ -45,6 +43,10 @@ def chart_text(
     if n < 2:
         out.append("\nadd waypoints to see how each joint moves", "dim")
         return out
+    # ~0.15 s and 7 MB to import: only when a chart is first drawn (not for a program that
+    # is only home, as every new one is)
+    import plotext as plt
+
     xs = list(range(1, n + 1))
     columns = {
         "trunk": [w.q_deg[0] for w in program.waypoints],
