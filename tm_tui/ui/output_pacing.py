@@ -22,7 +22,7 @@ from __future__ import annotations
 from typing import TYPE_CHECKING
 
 from textual import on
-from textual.app import App
+from textual.app import App, ScreenStackError
 from textual.message import Message
 
 if TYPE_CHECKING:
@@ -81,7 +81,10 @@ class PacedOutput(App):
         self._end_batch()
         if self._batch_count:  # another batch (Textual's own) is still open: it refreshes
             return
-        screen = self.screen
+        try:
+            screen = self.screen
+        except ScreenStackError:  # the app is closing: nothing more to show
+            return
         if self._repaint_after_hold:
             self._repaint_after_hold = False
             screen.refresh()
