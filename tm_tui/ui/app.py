@@ -149,18 +149,26 @@ class TmTuiApp(KeysInOrder, PacedOutput, App[int]):
         if marker:  # `tm-tui bench` times the start from outside (monotonic clock, shared)
             with open(marker, "w") as f:
                 f.write(repr(time.monotonic()))
-        # now the hidden panes: each is made and mounts in its own turn, after this one
-        arrived = [slot.mount_soon() for slot in self.pane_slots.values()]
-        if self._connect:
-            # then the serial port and the virtual arm: the Serial pane hears the link's
-            # first exchange (connect's read) only if it is listening by then
-            asyncio.gather(*arrived).add_done_callback(self._connect_now)
+        self._bring_in_panes(list(self.pane_slots.values()))
 
-    def _connect_now(self, panes_in: asyncio.Future[object]) -> None:
-        if panes_in.cancelled() or panes_in.exception() is not None:
-            return  # the app is closing, or a pane failed (Textual shows why)
-        if self.is_running and self.controller is None:
-            self.start_controller()
+    def _bring_in_panes(self, slots: list[LazyPane]) -> None:
+        """Mount the hidden panes one after another, then connect to the arm.
+
+        One at a time, each in its own turn: a key typed meanwhile is handled between two
+        panes, not after all three (on a lab machine where a class starts at once, making a
+        pane takes seconds). The serial port and the virtual arm come last: the Serial pane
+        hears the link's first exchange (connect's read) only if it is listening by then.
+        """
+        if not slots:
+            if self._connect and self.is_running and self.controller is None:
+                self.start_controller()
+            return
+
+        def next_one(arrived: asyncio.Future[None]) -> None:
+            if not arrived.cancelled() and arrived.exception() is None:  # else: closing
+                self._bring_in_panes(slots[1:])
+
+        slots[0].mount_soon().add_done_callback(next_one)
 
     def start_controller(self) -> None:
         from tm_tui.workbench.controller import ArmController
