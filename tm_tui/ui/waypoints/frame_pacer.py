@@ -14,7 +14,7 @@ from __future__ import annotations
 
 FASTEST_S = 0.05  # 20 frames a second: smooth enough in a terminal
 SLOWEST_S = 0.5  # below 2 frames a second the motion is no longer followed
-CPU_SHARE = 0.05  # of one core, for the animation's frames (the goal: <= 6 % while animating)
+CPU_SHARE = 0.04  # of one core, for the frames: the goal is <= 6 % while animating, all told
 SMOOTHING = 0.3  # weight of the newest frame's cost: one slow frame does not halve the rate
 BACKOFF = 1.5  # a frame the link could not take yet: wait this much longer for the next
 
