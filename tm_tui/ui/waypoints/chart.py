@@ -59,9 +59,9 @@ def chart_text(
     """The chart as rich Text: a legend line, then a ``width`` x ``height - 1`` plot (with
     ``ascii``, in plain characters: ``*`` marks, ``-|+`` frame). With ``tip`` (what
     ``tip_series`` gives) the tip's x, y, z over time instead of the joints by waypoint."""
-    import plotext as plt  # ~0.15 s to import: only when a chart is first drawn
-
     if tip is not None:
+        import plotext as plt  # ~0.15 s and 7 MB to import: only when a chart is drawn
+
         return _tip_chart(plt, program, selected, width, height, ascii, tip)
     legend = Text(no_wrap=True, overflow="ellipsis")
     for _, label, colour in SERIES:
@@ -78,6 +78,10 @@ def chart_text(
     if n < 2:
         out.append("\nadd waypoints to see how each joint moves", "dim")
         return out
+    # ~0.15 s and 7 MB to import: only when a chart is first drawn (not for a program that
+    # is only home, as every new one is)
+    import plotext as plt
+
     xs = list(range(1, n + 1))
     columns = {
         "trunk": [w.q_deg[0] for w in program.waypoints],
