@@ -90,10 +90,21 @@ class Screen:
         return "\n".join("".join(row) for row in self.cells)
 
 
+CURSOR_QUERY, CURSOR_ANSWER = b"\x1b[6n", b"\x1b[1;1R"
+
+
 class PtyApp:
     """``python -m tm_tui ARGS`` in a COLSxROWS pty, started and read like a real terminal."""
 
-    def __init__(self, tmp_path: Path, *args: str, cols: int = 80, rows: int = 24, env=None):
+    def __init__(
+        self,
+        tmp_path: Path,
+        *args: str,
+        cols: int = 80,
+        rows: int = 24,
+        env=None,
+        answers: bool = True,
+    ):
         master, slave = os.openpty()
         fcntl.ioctl(slave, termios.TIOCSWINSZ, struct.pack("HHHH", rows, cols, 0, 0))
         self.first_frame = tmp_path / "first-frame"
@@ -115,6 +126,11 @@ class PtyApp:
         os.close(slave)
         self.fd = master
         self.screen = Screen(cols, rows)
+        # like xterm, tmux and every terminal in a lab, it answers the app's cursor-position
+        # question (the app asks after each frame, to know the frame has arrived)
+        self.answers = answers
+        self._tail = b""
+        self.bytes_read = 0
 
     def read(self, seconds: float) -> None:
         end = time.monotonic() + seconds
@@ -123,9 +139,19 @@ class PtyApp:
             if not r:
                 return
             try:
-                self.screen.feed(os.read(self.fd, 65536))
+                self.take(os.read(self.fd, 65536))
             except OSError:
                 return
+
+    def take(self, data: bytes) -> None:
+        """What the terminal does with ``data`` read from the app: show it, answer questions."""
+        self.bytes_read += len(data)
+        self.screen.feed(data)
+        seen = self._tail + data
+        if self.answers:
+            for _ in range(seen.count(CURSOR_QUERY) - self._tail.count(CURSOR_QUERY)):
+                os.write(self.fd, CURSOR_ANSWER)
+        self._tail = seen[-len(CURSOR_QUERY) + 1 :]
 
     def wait_for(self, cond, timeout: float = 20.0) -> bool:
         """Read until ``cond(screen text)`` holds (False if it never does in ``timeout``)."""

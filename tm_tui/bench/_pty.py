@@ -1,7 +1,8 @@
 """The pseudo-terminal driver the ``ui`` and ``terminal`` suites share: a real program in a real
 pty, read the way a terminal reads it (optionally at a slow link's rate), its frames timed.
 
-A :class:`PtyProcess` plays the terminal: it answers Textual's question whether the terminal
+A :class:`PtyProcess` plays the terminal: it answers the cursor-position question (``CSI 6
+n``) as every terminal does, and Textual's question whether the terminal
 supports synchronized output (``CSI ? 2026 $ p``) with yes, as kitty, WezTerm, foot, iTerm2,
 Windows Terminal and tmux 3.4+ do. Textual then brackets every screen update in
 ``CSI ? 2026 h`` ... ``CSI ? 2026 l``, so the end of a frame is a byte in the stream rather than
@@ -29,6 +30,8 @@ from typing import NamedTuple
 # the app's own start-up marker (tm_tui.ui.app.FIRST_FRAME_ENV; a test checks they agree): it
 # is a plain name here so that timing another checkout's app never imports this one's UI
 FIRST_FRAME_ENV = "TM_TUI_FIRST_FRAME_FILE"
+CURSOR_QUERY = b"\x1b[6n"  # tm-tui asks after each frame, to know it has arrived
+CURSOR_ANSWER = b"\x1b[1;1R"
 SYNC_QUERY = b"\x1b[?2026$p"
 SYNC_SUPPORTED = b"\x1b[?2026;2$y"  # "reset, can be set": the terminal supports it
 FRAME_START = b"\x1b[?2026h"
@@ -175,6 +178,9 @@ class PtyProcess:
         seen = self._tail + data
         if SYNC_QUERY in seen and SYNC_QUERY not in self._tail:
             os.write(self.fd, SYNC_SUPPORTED)
+        # answered when read, as a terminal at the far end of the link answers
+        for _ in range(seen.count(CURSOR_QUERY) - self._tail.count(CURSOR_QUERY)):
+            os.write(self.fd, CURSOR_ANSWER)
         ends = seen.count(FRAME_END) - self._tail.count(FRAME_END)
         if ends > 0:
             self.frames += ends

@@ -14,6 +14,13 @@ hold ends: every change made meanwhile is rendered as one update of the regions 
 so no region is lost and the screen shows the newest state as soon as the link has room.
 On a fast terminal the writer is idle again before the next change, and nothing is held.
 
+The writer being idle shows only that the kernel took the bytes; over SSH they can still be
+far from the screen. So, where the terminal answers a cursor-position question, each frame is
+followed by one, and the hold lasts until its answer comes back (``paced_driver``): at most one
+frame is ever on its way, however large the buffers between, and the frame rate follows the
+link's round trip. If an answer does not come within ``ACK_TIMEOUT_S`` the driver stops asking,
+and only blocked writes hold updates from then on.
+
 Headless runs (tests) have no writer thread: nothing is ever held there.
 """
 
@@ -33,6 +40,9 @@ if TYPE_CHECKING:
 
 class OutputDrained(Message):
     """The writer thread has written everything it was given (posted from that thread)."""
+
+
+ACK_TIMEOUT_S = 2.0  # a frame's answer this late: the terminal has stopped answering
 
 
 class PacedOutput(App):
@@ -67,9 +77,23 @@ class PacedOutput(App):
             self._repaint_after_hold = True
             return
         super()._display(screen, renderable)
-        if renderable is not None and not self._output_held and self._output_busy():
+        if renderable is None:
+            return
+        frame_sent = getattr(self._driver, "frame_sent", None)
+        if frame_sent is not None:
+            frame_sent()
+        if not self._output_held and self._output_busy():
             self._output_held = True
             self._begin_batch()
+            # a timer only while held: an idle app keeps none
+            self.set_timer(ACK_TIMEOUT_S, self._answer_overdue)
+
+    def _answer_overdue(self) -> None:
+        unanswered = getattr(self._driver, "frames_unacknowledged", None)
+        if not self._output_held or unanswered is None or not unanswered():
+            return  # released already, or held by a blocked write (its drain releases it)
+        self._driver.forget_acknowledgements()
+        self.post_message(OutputDrained())
 
     @on(OutputDrained)
     def _output_drained(self, message: OutputDrained) -> None:
