@@ -22,10 +22,21 @@ from tm_tui.ui.widgets.key_footer import KeyFooter
 from tm_tui.ui.widgets.views import Marker, ProjectedView, Projection, Scene
 
 
+async def all_mounted(app: TmTuiApp, pilot) -> None:
+    """Wait until the hidden panes (mounted one by one after the first frame) and the footer
+    are in: what they draw as they arrive is not what the key under test sends."""
+    for _ in range(200):
+        await pilot.pause()
+        if len(app.panes) == 4 and all(p.is_mounted for p in app.panes.values()):
+            break
+    assert app.query_one(KeyFooter).is_mounted
+    await pilot.pause()
+
+
 async def test_a_trunk_jog_sends_only_the_rows_it_changes():
     app = TmTuiApp(connect=False)
     async with app.run_test(size=(80, 24)) as pilot:
-        await pilot.pause()
+        await all_mounted(app, pilot)
         pane = app.query_one(CommandPane)
         before = visible_cells(app)
         written = Written(app)
@@ -51,7 +62,7 @@ async def test_a_trunk_jog_sends_only_the_rows_it_changes():
 async def test_selecting_a_row_rewrites_the_two_rows_whose_mark_moved():
     app = TmTuiApp(connect=False)
     async with app.run_test(size=(80, 24)) as pilot:
-        await pilot.pause()
+        await all_mounted(app, pilot)
         pane = app.query_one(CommandPane)
         written = Written(app)
         await pilot.press("3")  # the elbow's row

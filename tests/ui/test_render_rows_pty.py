@@ -23,7 +23,9 @@ def test_jogs_sent_as_changed_rows_leave_the_screen_a_whole_redraw_shows(tmp_pat
     app = PtyApp(tmp_path, cols=80, rows=24)
     try:
         assert app.started()
-        app.read(0.5)  # the other panes mount just after the first frame
+        # the other panes mount just after the first frame, then the arm connects
+        assert app.wait_for(lambda t: "arm idle" in t), app.screen.text()
+        app.read(0.5)
         # the trunk four steps, the shoulder's row, the shoulder three steps: in one write
         app.write(RIGHT * 4 + b"2" + RIGHT * 3)
         shown = re.compile(r"1 trunk\s+2\.0°.*2 shoulder\s+1\.5°", re.S)

@@ -18,6 +18,6 @@ def test_f7_and_jog_keys_typed_together_jog_the_arm_and_a_takes_the_pose(tmp_pat
         assert app.wait_for(lambda t: "still" in t)
         app.write(b"a" + F7)  # the model takes the pendant's pose; close
         assert app.wait_for(lambda t: re.search(r"3 elbow +-8\.7°", t)), app.screen.text()
-        assert "Virtual pendant" not in app.screen.text()
+        assert app.wait_for(lambda t: "Virtual pendant" not in t), app.screen.text()
     finally:
         app.close()
