@@ -78,8 +78,8 @@ def started(tmp_path):
 
 def test_a_slow_link_gets_the_newest_screen_not_every_frame(started):
     slow = started("slow")
-    slow.write(b"+")  # one jog: what one frame of a jog costs on the link
-    one_jog = read_until_quiet(slow)
+    slow.write(b"+")
+    read_until_quiet(slow)
     assert "0.5deg" in slow.screen.text()  # the trunk's target moved one step
 
     typing = hold_the_jog_key(slow)
@@ -90,18 +90,23 @@ def test_a_slow_link_gets_the_newest_screen_not_every_frame(started):
     fast = started("fast")
     fast.write(b"+")
     read_until_quiet(fast)
-    typing = hold_the_jog_key(fast)
-    forty_jogs_fast = read_until_quiet(fast)  # every press drawn: the link keeps up
-    typing.join()
-
+    hold_the_jog_key(fast).join()
+    read_until_quiet(fast)
     assert "20.5deg" in fast.screen.text()  # 41 steps of 0.5 degrees
     assert screen_text(slow) == screen_text(fast)  # no region lost on the slow link
-    # a frame per press is what the fast terminal got; merged while the slow link is busy,
-    # a few frames: far fewer bytes. (Frames of a jog are small, about 0.3-1 kB, and the
-    # kernel's pty buffer alone holds 18 kB: only the terminal's answer to the question after
-    # each frame shows the app that a frame is still on its way.)
-    assert one_jog < 3000
-    assert forty_jogs < 0.6 * forty_jogs_fast, (forty_jogs, forty_jogs_fast)
+
+    # what a frame per press would cost: single jogs from there, each drawn on its own
+    singles = []
+    for _ in range(4):
+        fast.write(b"+")
+        singles.append(read_until_quiet(fast))
+    per_jog = sum(singles) / len(singles)
+    # merged while the slow link is busy: a few frames, far fewer bytes than one per press.
+    # (A jog's frame is small, about 0.3-1 kB, and the kernel's pty buffer alone holds 18 kB:
+    # only the terminal's answer to the question after each frame shows the app that a frame
+    # is still on its way.)
+    assert per_jog < 3000
+    assert forty_jogs < 0.6 * PRESSES * per_jog, (forty_jogs, singles)
 
 
 def test_a_terminal_that_stops_answering_still_gets_every_key_drawn(started):

@@ -366,3 +366,34 @@ def test_the_ascii_chart_is_plain_characters():
     text = chart_text(program, 3, 70, 10, ascii=True).plain
     assert text.isascii() and "*" in text and "trunk" in text
     assert not chart_text(program, 3, 70, 10).plain.isascii()  # braille by default
+
+
+async def test_jogs_on_another_tab_are_in_the_waypoints_view_and_message_when_it_shows():
+    """While another tab shows, the Waypoints pane does not redraw its view and message for
+    every jog (that made Textual lay out the whole screen each key); they catch up on F4."""
+    from textual.widgets import Static
+
+    app = TmTuiApp(connect=False)
+    async with app.run_test(size=(80, 24)) as pilot:
+        await pilot.press("f4")
+        await pilot.pause()
+        view = app.query_one("#wp-view")
+        home_scene = view.scene
+        await pilot.press("f2")
+        await pilot.pause()
+        for _ in range(4):
+            await pilot.press("right")  # the trunk
+        app.session.say("four steps of the trunk")
+        await pilot.pause()
+        assert view.scene is home_scene  # hidden: not redrawn
+        await pilot.press("f4")
+        await pilot.pause()
+        assert view.scene is not home_scene
+        arm_now = [p for p in view.scene.items if getattr(p, "points", None) is not None]
+        arm_home = [p for p in home_scene.items if getattr(p, "points", None) is not None]
+        assert any(
+            a.points.shape != b.points.shape or (a.points != b.points).any()
+            for a, b in zip(arm_now, arm_home, strict=False)
+        )
+        message = app.query_one("#wp-message", Static)
+        assert "four steps of the trunk" in str(message.render())

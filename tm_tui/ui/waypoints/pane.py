@@ -64,6 +64,7 @@ class WaypointsPane(ProgramFiles, ArmRuns, ProgramAnimation, Widget):
         self._last_tick = 0.0
         self._last_cpu = 0.0
         self._pacer = FramePacer()
+        self._hidden_topics: frozenset[str] = frozenset()  # what changed while hidden
         self.job: str | None = None  # "run", "download" or "stored" while the arm works
         self.job_row: int | None = None
         self._run_rows: list[Waypoint] = []  # an online run's rows (ArmRuns)
@@ -142,7 +143,20 @@ class WaypointsPane(ProgramFiles, ArmRuns, ProgramAnimation, Widget):
             self._stopped()
         if WAYPOINTS in topics:
             self._sync()
+        if not self.is_on_screen:
+            # another tab is showing (a jog in the Command pane): the view and the message
+            # catch up when this pane shows again; drawing them now would make Textual lay
+            # out the whole screen for each key, for widgets nobody sees
+            self._hidden_topics |= topics & {POSE, ACTUAL, SETTINGS, MESSAGE}
+            return
         if topics & {POSE, ACTUAL, SETTINGS}:  # settings: the tip path shown or not
+            self._update_view()
+        if MESSAGE in topics:
+            self._show_message()
+
+    def on_show(self) -> None:
+        topics, self._hidden_topics = self._hidden_topics, frozenset()
+        if topics & {POSE, ACTUAL, SETTINGS}:
             self._update_view()
         if MESSAGE in topics:
             self._show_message()

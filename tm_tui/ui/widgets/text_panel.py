@@ -92,10 +92,16 @@ class TextPanel(Widget):
         assert old is not None
         rows = self._render_rows(text)
         self._rows = rows
-        if len(rows) != len(old):
-            self.refresh(layout=True)
+        height = self.styles.height
+        if len(rows) != len(old) and (height is None or height.is_auto):
+            self.refresh(layout=True)  # its height follows its rows: a new layout
             return
-        changed = [y for y, (a, b) in enumerate(zip(old, rows, strict=True)) if a is not b]
+        # a panel of a set height: a row past the end of the shorter list changed too
+        changed = [
+            y
+            for y in range(max(len(old), len(rows)))
+            if y >= len(old) or y >= len(rows) or old[y] is not rows[y]
+        ]
         width = self.size.width
         if changed:
             self.refresh(*(Region(0, y, width, 1) for y in changed))
