@@ -45,6 +45,18 @@ class Control:
         self.sock.close()
 
 
+def emulate(*args: str) -> subprocess.Popen:
+    """``tm-tui emulate ARGS`` with no terminal: stdin empty, stdout and stderr piped."""
+    return subprocess.Popen(
+        [*EMULATE, *args],
+        stdin=subprocess.DEVNULL,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        cwd=ROOT,
+    )
+
+
 def read_counters(port) -> tuple[int, ...]:
     reply = ask(port, b"@READ\r", 2).split(b"\r")[1]
     return tuple(int(v) for v in reply.split(b",")[:6])
@@ -60,14 +72,7 @@ def stored(port) -> int:
 def emulator(tmp_path):
     """``tm-tui emulate --control``: (process, its serial port, the control socket path)."""
     path = tmp_path / "arm.ctl"
-    proc = subprocess.Popen(
-        [*EMULATE, "--control", str(path), "--quiet"],
-        stdin=subprocess.DEVNULL,
-        stdout=subprocess.PIPE,
-        stderr=subprocess.PIPE,
-        text=True,
-        cwd=ROOT,
-    )
+    proc = emulate("--control", str(path), "--quiet")
     try:
         device = proc.stdout.readline().strip()
         assert device.startswith("/dev/"), proc.stderr.read()
@@ -150,14 +155,7 @@ def test_the_control_socket_is_removed_at_exit_and_a_stale_one_replaced(tmp_path
     stale = socket.socket(socket.AF_UNIX, socket.SOCK_STREAM)
     stale.bind(str(path))  # left by an emulator that was killed: nobody listens
     stale.close()
-    proc = subprocess.Popen(
-        [*EMULATE, "--control", str(path)],
-        stdin=subprocess.DEVNULL,
-        stdout=subprocess.PIPE,
-        stderr=subprocess.PIPE,
-        text=True,
-        cwd=ROOT,
-    )
+    proc = emulate("--control", str(path))
     try:
         assert proc.stdout.readline().startswith("/dev/")
         ctl = Control(path)
@@ -248,14 +246,7 @@ def test_single_keys_in_its_terminal_drive_the_pendant_and_the_terminal_is_resto
 
 
 def test_without_a_terminal_it_runs_and_says_the_keys_are_not_there(tmp_path):
-    proc = subprocess.Popen(
-        EMULATE,
-        stdin=subprocess.DEVNULL,
-        stdout=subprocess.PIPE,
-        stderr=subprocess.PIPE,
-        text=True,
-        cwd=ROOT,
-    )
+    proc = emulate()
     try:
         device = proc.stdout.readline().strip()
         with serial.Serial(device, 9600, timeout=5) as port:
@@ -291,14 +282,7 @@ def test_ctrl_c_as_soon_as_it_starts_stops_it_cleanly(tmp_path):
     """A Ctrl-C the moment the port is printed (before the key loop runs) still stops the arm
     cleanly: exit 0, no traceback, the control socket removed."""
     control = tmp_path / "pendant.sock"
-    proc = subprocess.Popen(
-        [*EMULATE, "--control", str(control)],
-        stdin=subprocess.DEVNULL,
-        stdout=subprocess.PIPE,
-        stderr=subprocess.PIPE,
-        text=True,
-        cwd=ROOT,
-    )
+    proc = emulate("--control", str(control))
     try:
         proc.stdout.readline()
         proc.send_signal(signal.SIGINT)
