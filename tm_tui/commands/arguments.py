@@ -116,11 +116,22 @@ def baud(text: str) -> int:
 
 
 def count(text: str) -> int:
-    """A whole number above zero (how many sessions)."""
+    """A whole number above zero (how many sessions, log files, bytes)."""
     try:
         value = int(text)
     except ValueError:
         raise argparse.ArgumentTypeError(f"expected a whole number, got {text!r}") from None
     if value < 1:
         raise argparse.ArgumentTypeError(f"must be 1 or more, got {text}")
+    return value
+
+
+def tcp_port(text: str) -> int:
+    """A TCP port number, 0..65535 (0: any free port)."""
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a TCP port number, got {text!r}") from None
+    if not 0 <= value <= 65535:
+        raise argparse.ArgumentTypeError(f"a TCP port is 0..65535, got {value}")
     return value

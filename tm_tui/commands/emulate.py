@@ -27,16 +27,6 @@ ORDER = 40
 GLOBAL_OPTIONS = {"profile": None, "baud": "baud rate for --line-rate (default: the profile's)"}
 
 
-def _port(text: str) -> int:
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a TCP port number, got {text!r}") from None
-    if not 0 <= value <= 65535:
-        raise argparse.ArgumentTypeError(f"a TCP port is 0..65535, got {value}")
-    return value
-
-
 def add_parser(sub) -> argparse.ArgumentParser:
     p = sub.add_parser(
         "emulate",
@@ -54,7 +44,7 @@ def add_parser(sub) -> argparse.ArgumentParser:
     p.add_argument(
         "--tcp",
         metavar="PORT",
-        type=_port,
+        type=arguments.tcp_port,
         help="listen on 127.0.0.1:PORT instead of a pty (open socket://127.0.0.1:PORT)",
     )
     p.add_argument(

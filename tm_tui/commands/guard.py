@@ -33,14 +33,11 @@ def _listen(text: str) -> tuple[str, int]:
     if not sep:
         host = DEFAULT_HOST
     host = host.strip("[]") or DEFAULT_HOST
-    try:
-        port = int(port_text)
-    except ValueError:
+    if not port_text.strip().lstrip("+-").isdigit():
         raise argparse.ArgumentTypeError(
             f"expected [ADDRESS:]PORT like 4000 or 10.1.2.5:4000, got {text!r}"
-        ) from None
-    if not 0 <= port <= 65535:
-        raise argparse.ArgumentTypeError(f"a TCP port is 0..65535, got {port}")
+        )
+    port = arguments.tcp_port(port_text)
     try:
         ipaddress.ip_address(host)
     except ValueError:
@@ -59,21 +56,6 @@ def _network(text: str) -> str:
     except ValueError as exc:
         raise argparse.ArgumentTypeError(str(exc)) from None
     return text
-
-
-def _seconds(text: str) -> float:
-    value = arguments.positive(text)
-    return value
-
-
-def _count(text: str) -> int:
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a whole number, got {text!r}") from None
-    if value < 1:
-        raise argparse.ArgumentTypeError(f"must be 1 or more, got {value}")
-    return value
 
 
 def add_parser(sub) -> argparse.ArgumentParser:
@@ -129,7 +111,7 @@ def add_parser(sub) -> argparse.ArgumentParser:
     p.add_argument(
         "--idle-release",
         metavar="S",
-        type=_seconds,
+        type=arguments.positive,
         default=120.0,
         help="a driver that sends nothing for S seconds lets go of the arm (default 120)",
     )
@@ -143,14 +125,14 @@ def add_parser(sub) -> argparse.ArgumentParser:
     p.add_argument(
         "--log-bytes",
         metavar="N",
-        type=_count,
+        type=arguments.count,
         default=1_000_000,
         help="start a new log file after N bytes (default 1000000)",
     )
     p.add_argument(
         "--log-keep",
         metavar="N",
-        type=_count,
+        type=arguments.count,
         default=10,
         help="old log files to keep, FILE.1 to FILE.N (default 10)",
     )
