@@ -103,13 +103,13 @@ class PacedOutput(App):
             return
         self._output_held = False
         self._end_batch()
-        if self._batch_count:  # another batch (Textual's own) is still open: it refreshes
-            return
         try:
             screen = self.screen
         except ScreenStackError:  # the app is closing: nothing more to show
             return
-        if self._repaint_after_hold:
+        if self._repaint_after_hold:  # marked before any early return: never lost
             self._repaint_after_hold = False
             screen.refresh()
+        if self._batch_count:  # another batch (Textual's own) is still open: it refreshes
+            return
         screen.check_idle()  # the screen renders what changed during the hold, as one update
